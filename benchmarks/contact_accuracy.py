@@ -7,10 +7,11 @@ rated load, 1515 rpm. For each unit the run is pre-rolled 50 ms (4 substeps), th
 solver and ``solve_ivp`` LSODA (rtol 1e-9, :func:`rvfault.dynamics.contact_solver.
 simulate_contact_reference`) integrate 10 ms from that state. Printed per unit: the fewest
 loaded pins of a disc and its lift-off fraction, and the relative rms error [%] of the dynamic
-parts of the sun-planet forces, the disc moments and the TE, for the default step (2 substeps
-per 20 kHz sample: 25 µs) full band and below 4096 Hz (zero-phase 8th-order Butterworth on both
-solutions, the outer eighths dropped: what a 10,240 Hz dataset records), and for 8 substeps
-(6.25 µs) full band. The last lines give the largest of each column.
+parts of the sun-planet forces, the disc moments and the TE, on the benchmark dataset's contact
+grid (20,480 Hz: ``CONTACT_GRID_FACTOR`` times its 10,240 Hz) for the default step (2 substeps:
+24.4 µs) full band and below 4096 Hz (zero-phase 8th-order Butterworth on both solutions, the
+outer eighths dropped: what a 10,240 Hz dataset records), and for 8 substeps (6.1 µs) full band.
+The last lines give the largest of each column.
 
 Run: ``python benchmarks/contact_accuracy.py [--json FILE]`` (about 4 minutes on one core).
 """
@@ -32,6 +33,7 @@ NAMES = ("mesh_force", "cycloid_moment", "transmission_error")
 CLASSES = ("healthy", "pin_hole", "cycloid_pitch", "cycloid_runout", "carrier_hole",
            "bearing_runout")
 BAND_HZ = 4096.0
+FS = 20480.0
 
 
 def _band(x, fs):
@@ -42,7 +44,8 @@ def _band(x, fs):
 def measure_unit(system, unit, input_torque, speed, duration=0.01, settle=0.05) -> dict:
     """Errors [%] of one unit's run against the reference, default step and 8 substeps."""
     pre = simulate_contact(system=system, errors=unit, input_torque=input_torque,
-                           duration=settle, substeps=4, channels=("transmission_error",))
+                           duration=settle, substeps=4, channels=("transmission_error",),
+                           fs=FS)
     t0 = float(pre.t[-1])
 
     def angle(t):
@@ -52,7 +55,7 @@ def measure_unit(system, unit, input_torque, speed, duration=0.01, settle=0.05) 
     ref = None
     for sub in (2, 8):
         fast = simulate_contact(system=system, errors=unit, input_torque=input_torque,
-                                duration=duration, input_angle=angle,
+                                duration=duration, input_angle=angle, fs=FS,
                                 initial_state=pre.final_state, substeps=sub,
                                 channels=NAMES + ("loaded_pins",))
         if ref is None:
@@ -102,8 +105,8 @@ def main():
     ap.add_argument("--seed", type=int, default=11)
     args = ap.parse_args()
     print("columns: sun-planet force, disc moments, TE; errors [%] of the dynamic parts")
-    print(f"{'unit':15s} {'sev':>5s} {'load':>4s} {'':22s} | 25 us, full band     "
-          f"| 25 us, below 4.1 kHz | 6.25 us, full band")
+    print(f"{'unit':15s} {'sev':>5s} {'load':>4s} {'':22s} | 24 us, full band     "
+          f"| 24 us, below 4.1 kHz | 6.1 us, full band")
     rows = []
     for r in measure(args.seed):
         rows.append(r)

@@ -18,15 +18,17 @@ TWO_PI = 2.0 * math.pi
 
 @njit(cache=True, fastmath=True)
 def _disc_moment(s, s_prev, sd_prev, h, l, hp, kn, cn, ramp, out):
-    """Moment, its derivative in s and the pin count of one disc at trial s (Newmark rate),
-    over every pin, branch-free (the loop vectorises): compression-only pins with the damping
-    ramp of :func:`rvfault.dynamics.cycloid_contact.pin_forces`."""
+    """Moment, its derivative in s, the pin count and the pins' tangent stiffness Σ k_n l²
+    of one disc at trial s (Newmark rate), over every pin, branch-free (the loop vectorises):
+    compression-only pins with the damping ramp of
+    :func:`rvfault.dynamics.cycloid_contact.pin_forces`."""
     g2 = 2.0 / h
     sd = g2 * (s - s_prev) - sd_prev
     inv_r = 1.0 / ramp
     M = 0.0
     dM = 0.0
     count = 0.0
+    kt = 0.0
     for i in range(l.shape[0]):
         li = l[i]
         d = li * s - hp[i]
@@ -38,10 +40,30 @@ def _disc_moment(s, s_prev, sd_prev, h, l, hp, kn, cn, ramp, out):
         M += f * li if on else 0.0
         dM += df * li if on else 0.0
         count += 1.0 if on else 0.0
+        kt += kn * li * li if on else 0.0
     out[0] = M
     out[1] = dM
     out[2] = count
+    out[3] = kt
     return sd
+
+
+@njit(cache=True, fastmath=True)
+def _disc_mass(kt, tab_k0, tab_dl, tab_c):
+    """Mass c [kg·m²] added along a disc's contact coordinate for the pins' tangent stiffness
+    kt: linear in log kt between the nodes ``tab_k0 e^(i tab_dl)`` of the table ``tab_c``
+    (:func:`rvfault.dynamics.contact_solver.disc_mass_table`), held beyond its ends."""
+    n_t = tab_c.shape[0]
+    if n_t == 0:
+        return 0.0
+    if kt <= tab_k0:
+        return tab_c[0]
+    x = math.log(kt / tab_k0) / tab_dl
+    i = int(x)
+    if i >= n_t - 1:
+        return tab_c[n_t - 1]
+    f = x - i
+    return tab_c[i] * (1.0 - f) + tab_c[i + 1] * f
 
 
 @njit(cache=True, fastmath=True)
@@ -166,7 +188,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                   out_plm, out_main, cmg, smg, x_slot, x_dofs,
                   liftoff, pins_min, pins_sum, stats, mesh_nz, orb_nz, rot_nz,
                   load_scale, accel, inertia_vec, pin_gap, spall, brg, brg_slip,
-                  crack, crack_s, crack_tab):
+                  crack, crack_s, crack_tab, tab_k0, tab_dl, tab_c):
     R = T.shape[0]
     n = Mm.shape[0]
     nc = Ua.shape[0]
@@ -251,7 +273,15 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
     eps_rot = np.empty((nc, nd))
     ux = np.empty(nd)
     uy = np.empty(nd)
-    cbuf = np.empty(3)
+    cbuf = np.empty(4)
+    # disc-mass correction: c_k b_k b_kᵀ added to the mass (c_k follows the pins' stiffness)
+    cdm = np.zeros((R, nd))
+    sdd_old = np.zeros((R, nd))
+    Mtot = np.empty(nd)
+    ktl = np.zeros(nd)
+    MBt = Minv @ B.T
+    Gm = B @ MBt
+    zq = np.empty(nd)
     s = np.empty(nd)
     sd = np.empty(nd)
     Md = np.empty(nd)
@@ -469,6 +499,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                     _disc_moment(sk, sk, -sdk, h, l[k], hp[k], kn, cn, ramp, cbuf)
                     Mk[r, k] = cbuf[0]
                     cnt[r, k] = cbuf[2]
+                    cdm[r, k] = _disc_mass(cbuf[3], tab_k0, tab_dl, tab_c)
                     s_old[r, k] = sk
                     sd_old[r, k] = sdk
                 for i in range(n):
@@ -489,6 +520,31 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                     for j2 in range(n):
                         acc += Minv[i, j2] * rhs[j2]
                     a[r, i] = acc
+                # (M + Bᵀ C B)⁻¹ = M⁻¹ − M⁻¹Bᵀ (I + C G)⁻¹ C B M⁻¹, G = B M⁻¹ Bᵀ
+                for k in range(nd):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += B[k, i] * a[r, i]
+                    zq[k] = cdm[r, k] * acc
+                    for k2 in range(nd):
+                        Jf[k, k2] = cdm[r, k] * Gm[k, k2]
+                    Jf[k, k] += 1.0
+                _invert_small(Jf, Jinv, Jwork)
+                for k in range(nd):
+                    acc = 0.0
+                    for k2 in range(nd):
+                        acc += Jinv[k, k2] * zq[k2]
+                    fres2[k] = acc
+                for i in range(n):
+                    acc = 0.0
+                    for k in range(nd):
+                        acc += MBt[i, k] * fres2[k]
+                    a[r, i] -= acc
+                for k in range(nd):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += B[k, i] * a[r, i]
+                    sdd_old[r, k] = acc
             else:
                 # ---- Newmark step: A q = F + M(4/h² q + 4/h v + a) + C(2/h q + v)
                 for i in range(n):
@@ -535,6 +591,13 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                         Md[k] = cbuf[0]
                         dMd[k] = cbuf[1]
                         cnt[r, k] = cbuf[2]
+                        kt_last = cbuf[3]
+                        # inertia c s̈ of the disc-mass correction (Newmark s̈, linear in s)
+                        ck = cdm[r, k]
+                        Md[k] += ck * (4.0 / (h * h) * (s[k] - s_old[r, k])
+                                       - 4.0 / h * sd_old[r, k] - sdd_old[r, k])
+                        dMd[k] += ck * 4.0 / (h * h)
+                        ktl[k] = kt_last
                     # residual g = s + H M − s0 and Jacobian I + H diag(dM)
                     step = 0.0
                     scale = 0.0
@@ -574,7 +637,12 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                 # and M is piecewise linear, so its linear update is exact to rounding
                 for k in range(nd):
                     sd[k] = 2.0 / h * (s[k] - s_old[r, k]) - sd_old[r, k]
-                    Mk[r, k] = Md[k] - dMd[k] * damp * gv[k]
+                    Mtot[k] = Md[k] - dMd[k] * damp * gv[k]
+                    sddn = (4.0 / (h * h) * (s[k] - s_old[r, k]) - 4.0 / h * sd_old[r, k]
+                            - sdd_old[r, k])
+                    Mk[r, k] = Mtot[k] - cdm[r, k] * sddn      # the pins' moment
+                    sdd_old[r, k] = sddn
+                    cdm[r, k] = _disc_mass(ktl[k], tab_k0, tab_dl, tab_c)
                 it_max = max(it_max, it)
                 it_sum += it
                 for i in range(n):
@@ -582,7 +650,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                 for i in range(n):
                     acc = 0.0
                     for k in range(nd):
-                        acc += Wu[i, k] * Mk[r, k]
+                        acc += Wu[i, k] * Mtot[k]
                     qn[i] -= acc
                 for i in range(n):
                     an = 4.0 / (h * h) * (qn[i] - q[r, i]) - 4.0 / h * v[r, i] - a[r, i]

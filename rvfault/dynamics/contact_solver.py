@@ -351,6 +351,104 @@ def corrected_mass(system: ContactSystem, h: float, x_max: float = PERIOD_CORREC
     return (Mphi * mu) @ Mphi.T
 
 
+#: Nodes of the disc-mass table (:func:`disc_mass_table`): tangent stiffnesses of one disc's
+#: pins from this fraction of the nominal one ...
+DISC_TABLE_RANGE = (0.02, 3.0)
+#: ... on this many log-spaced nodes.
+DISC_TABLE_NODES = 24
+#: The disc modes are corrected while their ω h/2 stays below this (above it the trapezoidal
+#: rule's period error is too large for a mass along the contact coordinate to remove).
+DISC_CORRECTION_MAX = 0.75
+#: ... and a node keeps its c only if the disc modes' period error with it is below this (a mass
+#: along the contact coordinate fixes the disc modes only where they are nearly pure disc-on-pin
+#: modes: rv81 0.16 % at worst; the paper reducer's disc modes share their motion with
+#: mesh-sensitive planet modes, the best c leaves 1.6 % and made the sun-planet force worse,
+#: measured 1.03-1.94 % -> 1.52-2.20 %, so its table stays zero).
+DISC_CORRECTION_TOL = 5e-3
+
+
+@functools.lru_cache(maxsize=64)
+def disc_mass_table(system: ContactSystem, h: float, x_max: float = PERIOD_CORRECTION_MAX,
+                    input_torque: float | None = None):
+    """Mass along each disc's contact coordinate that keeps the disc modes' period right [kg·m²].
+
+    :func:`corrected_mass` fixes the modes of the nominal system, whose disc modes (the discs
+    rotating on the pins) are those of the nominal pin stiffness. The pins' tangent stiffness
+    ``k_t = Σ_active k_n l²`` of a disc varies in a run by a factor of several (3 loaded pins
+    instead of 7 at light load, a few pins carrying a faulted disc), and with it the disc modes
+    (rv81: 6.5 kHz at the nominal 25 % load, 3.3 kHz at 0.15 k_t): a correction made for the
+    nominal modes is then wrong for them (measured: the sun-planet force 2.3 % off in the
+    recorded band where a faulted disc comes down to one pin). The solver therefore adds the mass
+    ``c_k b_k b_kᵀ`` along disc k's contact coordinate ``s_k = b_k·q``, with ``c_k = c(k_t,k)``
+    from the last step; it enters the 2-unknown Newton problem as the inertia force
+    ``c_k s̈_k`` (no refactorisation). ``c(k_t)`` is chosen at each node so that the discrete
+    frequencies ``(2/h) arctan(ω̃ h/2)`` of the disc modes of ``(K_L + k_t Bᵀ B, M̃ + c Bᵀ B)``
+    equal the true ones (``M̃``: :func:`corrected_mass`); disc modes are the n_d modes with the
+    largest share of their strain energy in the pins. A node keeps c = 0 where the disc modes'
+    ``ω h/2`` exceeds :data:`DISC_CORRECTION_MAX`, where no c halves their period error or
+    where the best c leaves more than :data:`DISC_CORRECTION_TOL`.
+    The stiffness is untouched (static responses unchanged) and ``c → 0`` with ``h → 0``.
+
+    Returns
+    -------
+    kt : ndarray
+        Tangent-stiffness nodes [N·m/rad], log-spaced from ``DISC_TABLE_RANGE[0]`` to
+        ``DISC_TABLE_RANGE[1]`` times the nominal stage stiffness at ``input_torque``.
+    c : ndarray
+        Mass c at each node [kg·m²] (``c > −0.9 m_s``, ``m_s = 1/(b M⁻¹ bᵀ)``: the mass
+        stays positive definite).
+    period_error : ndarray
+        Largest relative period error of the disc modes at each node with c (without: compare
+        ``c = 0``), for the record.
+
+    Examples
+    --------
+    >>> from rvfault.dynamics.presets import get_preset
+    >>> p = get_preset("rv81")
+    >>> s = contact_system(p.design, p.stage)
+    >>> kt, c, err = disc_mass_table(s, 1 / 40960, 0.55, 0.25 * p.rated_input_torque)
+    >>> bool(err[kt < kt[-1] / 3].max() < 2e-3)
+    True
+    """
+    import scipy.linalg
+    import scipy.optimize
+
+    J = system.J
+    B = system.disc_vectors
+    nd = B.shape[0]
+    Mm = corrected_mass(system, h, x_max, input_torque) if x_max > 0 else np.diag(J)
+    m_s = float((1.0 / np.einsum("ki,i,ki->k", B, 1.0 / J, B)).min())
+    kt_nom = _nominal_stage(system, input_torque)
+    kts = kt_nom * np.geomspace(*DISC_TABLE_RANGE, DISC_TABLE_NODES)
+    cs = np.zeros_like(kts)
+    errs = np.zeros_like(kts)
+    BtB = B.T @ B
+    for g, kt in enumerate(kts):
+        K = system.K_lin + kt * BtB
+        w2, phi = scipy.linalg.eigh(K, np.diag(J))
+        w = np.sqrt(np.maximum(w2, 0.0))
+        share = kt * ((B @ phi) ** 2).sum(axis=0) / np.maximum(w2, 1e-300)
+        idx = np.argsort(-share)[:nd]
+
+        def period_error(c):
+            w2c, phic = scipy.linalg.eigh(K, Mm + c * BtB)
+            wc = np.sqrt(np.maximum(w2c, 0.0))
+            overlap = np.abs((phi[:, idx] * J[:, None]).T @ phic)
+            wd = (2.0 / h) * np.arctan(0.5 * h * wc[np.argmax(overlap, axis=1)])
+            return float(np.max(np.abs(wd / w[idx] - 1.0)))
+
+        e0 = period_error(0.0)
+        errs[g] = e0
+        if 0.5 * h * w[idx].max() >= DISC_CORRECTION_MAX:
+            continue
+        best = scipy.optimize.minimize_scalar(period_error, bounds=(-0.9 * m_s, 3.0 * m_s),
+                                              method="bounded",
+                                              options={"xatol": 1e-5 * m_s})
+        if best.fun < min(0.5 * e0, DISC_CORRECTION_TOL):
+            cs[g], errs[g] = best.x, best.fun
+    return kts, cs, errs
+
+
 def _reference_rhs(system: ContactSystem, T_in: float, err: ErrorArrays, angle_of_t,
                    load_scale=None, acceleration=None):
     """ẋ = f(t, x) of the contact model in numpy (the reference path) and its Jacobian."""
@@ -445,7 +543,7 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
     period_correction : bool or float
         Remove the trapezoidal period error of the well-resolved modes (:func:`corrected_mass`):
         True (the preset's limit of ``ω h/2``, :attr:`rvfault.dynamics.presets.ReducerPreset.
-        period_correction`: 0.3 for the paper's reducer and any other design, 0.6 for rv81),
+        period_correction`: 0.3 for the paper's reducer and any other design, 0.55 for rv81),
         False, or the limit itself.
     initial_state : tuple (q, v) of arrays (R, n) or (n,), optional
         Start state [rad], [rad/s] (e.g. ``final_state`` of an earlier run); default the
@@ -549,6 +647,11 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
                                  "use True (default limit 0.3), False, or e.g. 0.6")
     t_nom = float(np.round(np.median(np.abs(T)), 6))
     Mm = corrected_mass(system, h, x_max, t_nom) if x_max > 0 else np.diag(system.J)
+    if x_max > 0:
+        tab_k, tab_c, _ = disc_mass_table(system, h, x_max, t_nom)
+        tab_k0, tab_dl = float(tab_k[0]), float(np.log(tab_k[1] / tab_k[0]))
+    else:
+        tab_k0, tab_dl, tab_c = 1.0, 1.0, np.zeros(0)
     A0 = 4.0 / h ** 2 * Mm + 2.0 / h * system.C_lin + system.K_lin
     A0inv = np.linalg.inv(A0)
     Ua = np.ascontiguousarray(system.mesh_vectors)
@@ -606,7 +709,7 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
            out_plm, out_main, cmg, smg, x_slot, dof_idx, liftoff, pins_min, pins_sum, stats, _nonzeros(Ua), _nonzeros(system.orbit_vectors),
            _nonzeros(system.rotation_vectors), scale, accel, inertia_vec,
            err.pin_gap, err.spall, err.bearing, err.slip, err.crack, err.crack_s,
-           err.crack_tab)
+           err.crack_tab, tab_k0, tab_dl, np.ascontiguousarray(tab_c))
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     if not np.all(np.isfinite(stats)) or stats[2] > 0:

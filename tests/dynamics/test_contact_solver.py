@@ -299,3 +299,91 @@ def test_output_arena_threads_never_share_memory():
     for t in threads:
         t.join()
     assert len({a.__array_interface__["data"][0] for a in got}) == 8
+
+
+def _discrete_frequencies(K, M, h):
+    # trapezoidal map of M x'' + K x = 0 (the Cayley transform of its state matrix): the
+    # eigen-angles / h are the scheme's frequencies [rad/s], written independently of the solver
+    n = K.shape[0]
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -np.linalg.solve(M, K)
+    eye = np.eye(2 * n)
+    lam = np.linalg.eigvals(np.linalg.solve(eye - h / 2 * A, eye + h / 2 * A))
+    return np.sort(np.abs(np.angle(lam)))[::2] / h
+
+
+def test_disc_mass_table_keeps_the_disc_modes_period_over_the_pin_stiffness():
+    # rv81 at the generation's 24.4 µs step: at every node where the table adds a mass c along
+    # the contact coordinates, the disc modes (the two modes with the largest pin-strain share)
+    # of the scheme have their exact frequency to 0.5 % (the table's acceptance limit), where
+    # the nominal correction alone leaves them up to 7 % off at a fifth of the pin stiffness.
+    import scipy.linalg
+
+    from rvfault.dynamics.contact_solver import (DISC_CORRECTION_TOL, corrected_mass,
+                                                 disc_mass_table)
+    from rvfault.dynamics.presets import get_preset
+
+    p = get_preset("rv81")
+    s = contact_system(p.design, p.stage)
+    h, T = 1 / 40960, 0.25 * p.rated_input_torque
+    kt, c, _ = disc_mass_table(s, h, p.period_correction, T)
+    Mm = corrected_mass(s, h, p.period_correction, T)
+    B = s.disc_vectors
+    used = np.flatnonzero(c != 0)
+    assert used.size >= 12 and kt[used].min() < 0.05 * kt[used].max()
+    worst_plain = 0.0
+    for g in used:
+        K = s.K_lin + kt[g] * B.T @ B
+        w2, phi = scipy.linalg.eigh(K, np.diag(s.J))
+        w = np.sqrt(w2)
+        disc = np.argsort(-kt[g] * ((B @ phi) ** 2).sum(axis=0) / w2)[:2]
+        fixed = _discrete_frequencies(K, Mm + c[g] * B.T @ B, h)
+        plain = _discrete_frequencies(K, Mm, h)
+        for i in disc:
+            assert np.min(np.abs(fixed / w[i] - 1)) < DISC_CORRECTION_TOL
+            worst_plain = max(worst_plain, np.min(np.abs(plain / w[i] - 1)))
+    assert worst_plain > 0.05
+    # the mass stays positive definite: c > -m_s along each contact coordinate
+    m_s = 1 / np.einsum("ki,i,ki->k", B, 1 / s.J, B)
+    assert c.min() > -m_s.min()
+    # the paper reducer's disc modes share their motion with planet modes: no node qualifies
+    _, c_paper, _ = disc_mass_table(SYS, 25e-6, 0.3, T_IN)
+    assert not c_paper.any()
+
+
+@pytest.mark.slow
+def test_disc_mass_correction_against_the_reference_where_a_disc_comes_down_to_one_pin():
+    # rv81, a 10x cycloid-pitch unit at 25 % load (a disc on 1-3 pins at times: its modes fall
+    # from 6.5 to about 3 kHz), 10 ms from a settled state against LSODA rtol 1e-9 on the grid
+    # of the benchmark dataset (24.4 µs): measured 0.7 % on the sun-planet force's dynamic part
+    # with the disc-mass table, 3.0 % with the nominal correction alone (its table zeroed)
+    import rvfault.dynamics.contact_solver as cs
+    from rvfault.dynamics.contact_solver import simulate_contact_reference
+    from rvfault.dynamics.presets import get_preset
+    from rvfault.dynamics.tolerances import draw_unit, get_tolerances
+
+    p = get_preset("rv81")
+    s = contact_system(p.design, p.stage)
+    unit = draw_unit(np.random.default_rng(11), get_tolerances("calibrated"), p.design.geometry,
+                     fault="cycloid_pitch", severity=10.0)
+    T, fs = 0.25 * p.rated_input_torque, 20480.0
+    pre = simulate_contact(system=s, errors=unit, input_torque=T, duration=0.05, substeps=4,
+                           channels=("transmission_error",), fs=fs)
+    t0 = float(pre.t[-1])
+    angle = lambda t: OP.input_speed * (t0 + np.asarray(t, dtype=float))  # noqa: E731
+    kw = dict(system=s, errors=unit, input_torque=T, duration=0.01, input_angle=angle,
+              initial_state=pre.final_state, fs=fs, channels=("mesh_force", "loaded_pins"))
+    fast = simulate_contact(**kw)
+    assert fast.loaded_pins_min.min() <= 2
+    ref, _ = simulate_contact_reference(s, T, unit, fast.t, method="LSODA", input_angle=angle,
+                                        initial_state=pre.final_state)
+    err = dynamic_rel_error(fast.mesh_force, ref.mesh_force)
+    table = cs.disc_mass_table
+    try:
+        cs.disc_mass_table = lambda *a: (lambda k, c, e: (k, 0 * c, e))(*table(*a))
+        plain = simulate_contact(**kw)
+    finally:
+        cs.disc_mass_table = table
+    err_plain = dynamic_rel_error(plain.mesh_force, ref.mesh_force)
+    assert err < 0.01 and err_plain > 2 * err, (err, err_plain)
