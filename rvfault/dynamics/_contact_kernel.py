@@ -49,16 +49,14 @@ def _disc_moment(s, s_prev, sd_prev, h, l, hp, kn, cn, ramp, out):
 
 
 @njit(cache=True, fastmath=True)
-def _disc_mass(kt, tab_k0, tab_dl, tab_c):
+def _disc_mass(kt, tab_inv_dk, tab_c):
     """Mass c [kg·m²] added along a disc's contact coordinate for the pins' tangent stiffness
-    kt: linear in log kt between the nodes ``tab_k0 e^(i tab_dl)`` of the table ``tab_c``
-    (:func:`rvfault.dynamics.contact_solver.disc_mass_table`), held beyond its ends."""
+    kt: linear between the nodes ``i / tab_inv_dk`` (i = 0, 1, ...) of the table ``tab_c``
+    (:func:`rvfault.dynamics.contact_solver.disc_mass_table`), held beyond its end."""
     n_t = tab_c.shape[0]
     if n_t == 0:
         return 0.0
-    if kt <= tab_k0:
-        return tab_c[0]
-    x = math.log(kt / tab_k0) / tab_dl
+    x = kt * tab_inv_dk
     i = int(x)
     if i >= n_t - 1:
         return tab_c[n_t - 1]
@@ -188,7 +186,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                   out_plm, out_main, cmg, smg, x_slot, x_dofs,
                   liftoff, pins_min, pins_sum, stats, mesh_nz, orb_nz, rot_nz,
                   load_scale, accel, inertia_vec, pin_gap, spall, brg, brg_slip,
-                  crack, crack_s, crack_tab, tab_k0, tab_dl, tab_c):
+                  crack, crack_s, crack_tab, tab_inv_dk, tab_c):
     R = T.shape[0]
     n = Mm.shape[0]
     nc = Ua.shape[0]
@@ -499,7 +497,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                     _disc_moment(sk, sk, -sdk, h, l[k], hp[k], kn, cn, ramp, cbuf)
                     Mk[r, k] = cbuf[0]
                     cnt[r, k] = cbuf[2]
-                    cdm[r, k] = _disc_mass(cbuf[3], tab_k0, tab_dl, tab_c)
+                    cdm[r, k] = _disc_mass(cbuf[3], tab_inv_dk, tab_c)
                     s_old[r, k] = sk
                     sd_old[r, k] = sdk
                 for i in range(n):
@@ -642,7 +640,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                             - sdd_old[r, k])
                     Mk[r, k] = Mtot[k] - cdm[r, k] * sddn      # the pins' moment
                     sdd_old[r, k] = sddn
-                    cdm[r, k] = _disc_mass(ktl[k], tab_k0, tab_dl, tab_c)
+                    cdm[r, k] = _disc_mass(ktl[k], tab_inv_dk, tab_c)
                 it_max = max(it_max, it)
                 it_sum += it
                 for i in range(n):

@@ -11,7 +11,10 @@ no numerical damping. Why this scheme and how it is made fast:
   the slow modes (no artificial damping). The default step is ``h = 25 µs`` (two steps per
   20 kHz output sample); the period error ``(ωh)²/12`` of the well-resolved modes (the 833 Hz
   carrier-disc mode) is removed by a modal mass correction (:func:`corrected_mass`), which
-  leaves the stiffness, hence every static and quasi-static response, unchanged.
+  leaves the stiffness, hence every static and quasi-static response, unchanged; the disc
+  modes, whose frequency follows the number of loaded pins, keep their period through a mass
+  along each disc's contact coordinate that follows the pins' tangent stiffness step by step
+  (:func:`disc_mass_table`).
 * **Only two nonlinear coordinates.** All pins of disc k act through one scalar
   ``s_k = b_k·q``; the rest of the model is linear. Each step eliminates the linear part exactly
   and solves a 2-unknown Newton problem ``s + H M(s) = s₀`` whose function is piecewise linear
@@ -335,8 +338,9 @@ def corrected_mass(system: ContactSystem, h: float, x_max: float = PERIOD_CORREC
     and planets, 5-11 kHz) change their frequency with the mesh stiffness, and correcting them
     for the nominal system made the sun-planet force less accurate against the scipy reference
     (measured: 0.98 % with 0.6 instead of 0.26 % with 0.3, settled start). For a stiffer stage
-    (the rv81 preset: disc modes at 7-8 kHz) 0.6 is better (disc moment 1.3 % instead of 3.7 %
-    at h = 25 µs; 0.6 % with ``substeps=4``).
+    (the rv81 preset: disc modes at 6.5-7 kHz) 0.55 is better (disc moment 1.3 % instead of
+    3.7 % at h = 25 µs, with 0.6), and its disc modes away from the nominal pin stiffness are
+    kept right by :func:`disc_mass_table`.
     """
     import scipy.linalg
 
@@ -352,13 +356,16 @@ def corrected_mass(system: ContactSystem, h: float, x_max: float = PERIOD_CORREC
 
 
 #: Nodes of the disc-mass table (:func:`disc_mass_table`): tangent stiffnesses of one disc's
-#: pins from this fraction of the nominal one ...
-DISC_TABLE_RANGE = (0.02, 3.0)
-#: ... on this many log-spaced nodes.
-DISC_TABLE_NODES = 24
+#: pins from 0 to this multiple of the nominal one ...
+DISC_TABLE_RANGE = 3.0
+#: ... on this many equally spaced nodes (the kernel interpolates without a logarithm).
+DISC_TABLE_NODES = 61
 #: The disc modes are corrected while their ω h/2 stays below this (above it the trapezoidal
 #: rule's period error is too large for a mass along the contact coordinate to remove).
 DISC_CORRECTION_MAX = 0.75
+#: Disc modes are the n_d modes below that limit with the largest share of their strain energy
+#: in the pins, at least this share (else the node has none and keeps c = 0).
+DISC_MODE_SHARE = 0.3
 #: ... and a node keeps its c only if the disc modes' period error with it is below this (a mass
 #: along the contact coordinate fixes the disc modes only where they are nearly pure disc-on-pin
 #: modes: rv81 0.16 % at worst; the paper reducer's disc modes share their motion with
@@ -383,31 +390,35 @@ def disc_mass_table(system: ContactSystem, h: float, x_max: float = PERIOD_CORRE
     from the last step; it enters the 2-unknown Newton problem as the inertia force
     ``c_k s̈_k`` (no refactorisation). ``c(k_t)`` is chosen at each node so that the discrete
     frequencies ``(2/h) arctan(ω̃ h/2)`` of the disc modes of ``(K_L + k_t Bᵀ B, M̃ + c Bᵀ B)``
-    equal the true ones (``M̃``: :func:`corrected_mass`); disc modes are the n_d modes with the
-    largest share of their strain energy in the pins. A node keeps c = 0 where the disc modes'
-    ``ω h/2`` exceeds :data:`DISC_CORRECTION_MAX`, where no c halves their period error or
-    where the best c leaves more than :data:`DISC_CORRECTION_TOL`.
-    The stiffness is untouched (static responses unchanged) and ``c → 0`` with ``h → 0``.
+    equal the true ones (``M̃``: :func:`corrected_mass`); disc modes are the n_d modes below
+    :data:`DISC_CORRECTION_MAX` with the largest share (at least :data:`DISC_MODE_SHARE`) of
+    their strain energy in the pins. A node is accepted where some c halves their period error
+    and leaves less than :data:`DISC_CORRECTION_TOL`; the others (k_t = 0, where a free disc has
+    no disc mode, and stiffnesses whose disc modes are too fast to correct) take the accepted
+    neighbours' values, held beyond the accepted range, so that c is continuous in k_t. With no
+    accepted node c = 0 throughout (the paper reducer). The stiffness is untouched (static
+    responses unchanged) and ``c → 0`` with ``h → 0``.
 
     Returns
     -------
     kt : ndarray
-        Tangent-stiffness nodes [N·m/rad], log-spaced from ``DISC_TABLE_RANGE[0]`` to
-        ``DISC_TABLE_RANGE[1]`` times the nominal stage stiffness at ``input_torque``.
+        Tangent-stiffness nodes [N·m/rad], equally spaced from 0 to ``DISC_TABLE_RANGE`` times
+        the nominal stage stiffness at ``input_torque``.
     c : ndarray
         Mass c at each node [kg·m²] (``c > −0.9 m_s``, ``m_s = 1/(b M⁻¹ bᵀ)``: the mass
         stays positive definite).
     period_error : ndarray
-        Largest relative period error of the disc modes at each node with c (without: compare
-        ``c = 0``), for the record.
+        Largest relative period error of the disc modes at each node, with c where the node
+        was accepted, else without (NaN: no disc mode), for the record.
 
     Examples
     --------
     >>> from rvfault.dynamics.presets import get_preset
     >>> p = get_preset("rv81")
     >>> s = contact_system(p.design, p.stage)
-    >>> kt, c, err = disc_mass_table(s, 1 / 40960, 0.55, 0.25 * p.rated_input_torque)
-    >>> bool(err[kt < kt[-1] / 3].max() < 2e-3)
+    >>> kt, c, err = disc_mass_table(s, 1 / 40960, p.period_correction,
+    ...                               0.25 * p.rated_input_torque)
+    >>> bool(np.nanmax(err[kt < kt[-1] / 3]) < 2e-3)          # up to the nominal k_t
     True
     """
     import scipy.linalg
@@ -419,16 +430,22 @@ def disc_mass_table(system: ContactSystem, h: float, x_max: float = PERIOD_CORRE
     Mm = corrected_mass(system, h, x_max, input_torque) if x_max > 0 else np.diag(J)
     m_s = float((1.0 / np.einsum("ki,i,ki->k", B, 1.0 / J, B)).min())
     kt_nom = _nominal_stage(system, input_torque)
-    kts = kt_nom * np.geomspace(*DISC_TABLE_RANGE, DISC_TABLE_NODES)
+    kts = kt_nom * np.linspace(0.0, DISC_TABLE_RANGE, DISC_TABLE_NODES)
     cs = np.zeros_like(kts)
-    errs = np.zeros_like(kts)
+    errs = np.full_like(kts, np.nan)
+    ok = np.zeros(kts.size, dtype=bool)
     BtB = B.T @ B
     for g, kt in enumerate(kts):
+        if g == 0:
+            continue
         K = system.K_lin + kt * BtB
         w2, phi = scipy.linalg.eigh(K, np.diag(J))
         w = np.sqrt(np.maximum(w2, 0.0))
         share = kt * ((B @ phi) ** 2).sum(axis=0) / np.maximum(w2, 1e-300)
+        share[0.5 * h * w >= DISC_CORRECTION_MAX] = 0.0
         idx = np.argsort(-share)[:nd]
+        if share[idx].min() < DISC_MODE_SHARE:
+            continue
 
         def period_error(c):
             w2c, phic = scipy.linalg.eigh(K, Mm + c * BtB)
@@ -439,13 +456,16 @@ def disc_mass_table(system: ContactSystem, h: float, x_max: float = PERIOD_CORRE
 
         e0 = period_error(0.0)
         errs[g] = e0
-        if 0.5 * h * w[idx].max() >= DISC_CORRECTION_MAX:
-            continue
         best = scipy.optimize.minimize_scalar(period_error, bounds=(-0.9 * m_s, 3.0 * m_s),
                                               method="bounded",
                                               options={"xatol": 1e-5 * m_s})
         if best.fun < min(0.5 * e0, DISC_CORRECTION_TOL):
             cs[g], errs[g] = best.x, best.fun
+            ok[g] = True
+    if ok.any():
+        # c continuous in k_t: the other nodes (k_t = 0, the ends) take the accepted
+        # neighbours' values, held beyond the accepted range
+        cs = np.interp(kts, kts[ok], cs[ok])
     return kts, cs, errs
 
 
@@ -649,9 +669,9 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
     Mm = corrected_mass(system, h, x_max, t_nom) if x_max > 0 else np.diag(system.J)
     if x_max > 0:
         tab_k, tab_c, _ = disc_mass_table(system, h, x_max, t_nom)
-        tab_k0, tab_dl = float(tab_k[0]), float(np.log(tab_k[1] / tab_k[0]))
+        tab_inv_dk = 1.0 / float(tab_k[1] - tab_k[0])
     else:
-        tab_k0, tab_dl, tab_c = 1.0, 1.0, np.zeros(0)
+        tab_inv_dk, tab_c = 1.0, np.zeros(0)
     A0 = 4.0 / h ** 2 * Mm + 2.0 / h * system.C_lin + system.K_lin
     A0inv = np.linalg.inv(A0)
     Ua = np.ascontiguousarray(system.mesh_vectors)
@@ -709,7 +729,7 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
            out_plm, out_main, cmg, smg, x_slot, dof_idx, liftoff, pins_min, pins_sum, stats, _nonzeros(Ua), _nonzeros(system.orbit_vectors),
            _nonzeros(system.rotation_vectors), scale, accel, inertia_vec,
            err.pin_gap, err.spall, err.bearing, err.slip, err.crack, err.crack_s,
-           err.crack_tab, tab_k0, tab_dl, np.ascontiguousarray(tab_c))
+           err.crack_tab, tab_inv_dk, np.ascontiguousarray(tab_c))
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     if not np.all(np.isfinite(stats)) or stats[2] > 0:

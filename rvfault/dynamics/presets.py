@@ -470,7 +470,7 @@ def _make_rv81() -> ReducerPreset:
                     "RV-40E size class",
         rated_input_torque=RV81_RATED_OUTPUT_TORQUE / g.ratio,
         rated_input_speed_rpm=RV81_RATED_OUTPUT_RPM * g.ratio,
-        catalogue=catalogue, stage=stage, period_correction=0.55)
+        catalogue=catalogue, stage=stage, period_correction=0.57)
 
 
 def _make_paper() -> ReducerPreset:

@@ -314,30 +314,34 @@ def _discrete_frequencies(K, M, h):
 
 
 def test_disc_mass_table_keeps_the_disc_modes_period_over_the_pin_stiffness():
-    # rv81 at the generation's 24.4 µs step: at every node where the table adds a mass c along
-    # the contact coordinates, the disc modes (the two modes with the largest pin-strain share)
-    # of the scheme have their exact frequency to 0.5 % (the table's acceptance limit), where
-    # the nominal correction alone leaves them up to 7 % off at a fifth of the pin stiffness.
+    # rv81 at the generation's 24.4 µs step: at every node the table accepts (0.05-2 times the
+    # nominal pin stiffness), the disc modes (the two resolved modes with the largest pin-strain
+    # share) of the scheme have their exact frequency to 0.5 % (the table's acceptance limit),
+    # where the nominal correction alone leaves them up to 7 % off at a fifth of the stiffness.
     import scipy.linalg
 
-    from rvfault.dynamics.contact_solver import (DISC_CORRECTION_TOL, corrected_mass,
+    from rvfault.dynamics.contact_solver import (DISC_CORRECTION_MAX, DISC_CORRECTION_TOL,
+                                                 DISC_TABLE_RANGE, corrected_mass,
                                                  disc_mass_table)
     from rvfault.dynamics.presets import get_preset
 
     p = get_preset("rv81")
     s = contact_system(p.design, p.stage)
     h, T = 1 / 40960, 0.25 * p.rated_input_torque
-    kt, c, _ = disc_mass_table(s, h, p.period_correction, T)
+    kt, c, err = disc_mass_table(s, h, p.period_correction, T)
     Mm = corrected_mass(s, h, p.period_correction, T)
     B = s.disc_vectors
-    used = np.flatnonzero(c != 0)
-    assert used.size >= 12 and kt[used].min() < 0.05 * kt[used].max()
+    used = np.flatnonzero(err < DISC_CORRECTION_TOL)               # the accepted nodes
+    k_nom = kt[-1] / DISC_TABLE_RANGE
+    assert used.size >= 20 and kt[used].min() < 0.1 * k_nom and kt[used].max() > 1.5 * k_nom
     worst_plain = 0.0
     for g in used:
         K = s.K_lin + kt[g] * B.T @ B
         w2, phi = scipy.linalg.eigh(K, np.diag(s.J))
         w = np.sqrt(w2)
-        disc = np.argsort(-kt[g] * ((B @ phi) ** 2).sum(axis=0) / w2)[:2]
+        share = kt[g] * ((B @ phi) ** 2).sum(axis=0) / w2
+        share[0.5 * h * w >= DISC_CORRECTION_MAX] = 0.0            # the modes a step resolves
+        disc = np.argsort(-share)[:2]
         fixed = _discrete_frequencies(K, Mm + c[g] * B.T @ B, h)
         plain = _discrete_frequencies(K, Mm, h)
         for i in disc:
