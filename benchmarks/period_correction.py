@@ -5,7 +5,7 @@ For each reducer preset, two healthy units of its tolerance preset (``calibrated
 (Newmark, 25 µs, output 20 kHz) and ``solve_ivp`` LSODA (rtol 1e-9) integrate 20 ms from one
 settled state of the run (:func:`rvfault.dynamics.solver_timing.settled_comparison`). Printed:
 the relative rms error [%] of the dynamic parts of the sun-planet forces, the disc moments and
-the TE, for period-correction limits ``ω h/2`` of 0.3, 0.6 and 1.0, full band and in the band
+the TE, for period-correction limits ``ω h/2`` of 0.3, 0.57, 0.6 and 1.0, full band and in the band
 below 4096 Hz (the anti-aliasing cutoff of a 10240 Hz dataset: what a dataset records; zero-phase
 8th-order Butterworth applied to both solutions, the outer eighths of the window dropped).
 This is how :attr:`rvfault.dynamics.presets.ReducerPreset.period_correction` was chosen.
@@ -27,7 +27,7 @@ from rvfault.dynamics.solver_timing import dynamic_rel_error, settled_comparison
 from rvfault.dynamics.tolerances import draw_unit, get_tolerances
 
 NAMES = ("mesh_force", "cycloid_moment", "transmission_error")
-LIMITS = (0.3, 0.6, 1.0)
+LIMITS = (0.3, 0.57, 0.6, 1.0)
 BAND_HZ = 4096.0
 
 
@@ -80,7 +80,7 @@ def main() -> None:
     print(f"{'preset':7s} {'seed':>4s} {'load':>5s} {'limit':>5s}  " + "  ".join(
         f"{n[:14]:>14s} {'<4.1kHz':>8s}" for n in NAMES) + "   [% rms of the dynamic part]")
     for r in rows:
-        print(f"{r['preset']:7s} {r['seed']:4d} {r['load']:5.2f} {r['limit']:5.1f}  " + "  ".join(
+        print(f"{r['preset']:7s} {r['seed']:4d} {r['load']:5.2f} {r['limit']:5.2f}  " + "  ".join(
             f"{r[n]:14.3f} {r[n + '_in_band']:8.3f}" for n in NAMES))
 
 

@@ -338,9 +338,9 @@ def corrected_mass(system: ContactSystem, h: float, x_max: float = PERIOD_CORREC
     and planets, 5-11 kHz) change their frequency with the mesh stiffness, and correcting them
     for the nominal system made the sun-planet force less accurate against the scipy reference
     (measured: 0.98 % with 0.6 instead of 0.26 % with 0.3, settled start). For a stiffer stage
-    (the rv81 preset: disc modes at 6.5-7 kHz) 0.55 is better (disc moment 1.3 % instead of
-    3.7 % at h = 25 µs, with 0.6), and its disc modes away from the nominal pin stiffness are
-    kept right by :func:`disc_mass_table`.
+    (the rv81 preset: disc modes at 6.5-7 kHz) 0.57 is better (``benchmarks/
+    period_correction.py``), and its disc modes away from the nominal pin stiffness are kept
+    right by :func:`disc_mass_table`.
     """
     import scipy.linalg
 
@@ -563,7 +563,7 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
     period_correction : bool or float
         Remove the trapezoidal period error of the well-resolved modes (:func:`corrected_mass`):
         True (the preset's limit of ``ω h/2``, :attr:`rvfault.dynamics.presets.ReducerPreset.
-        period_correction`: 0.3 for the paper's reducer and any other design, 0.55 for rv81),
+        period_correction`: 0.3 for the paper's reducer and any other design, 0.57 for rv81),
         False, or the limit itself.
     initial_state : tuple (q, v) of arrays (R, n) or (n,), optional
         Start state [rad], [rad/s] (e.g. ``final_state`` of an earlier run); default the

@@ -169,9 +169,10 @@ class ReducerPreset:
         design from measurements against the scipy reference at the default 25 µs step
         (``benchmarks/period_correction.py``, two healthy units at 25 % and 100 % load): paper
         0.3 (sun-planet force 1.0-1.9 % off, 0.10-0.18 % below 4.1 kHz; 0.6 gives 1.1-3.2 %:
-        its modes between are mesh-sensitive planet modes), rv81 0.55 (its stiffer stage puts
-        disc modes at 6.5-7 kHz, ``ω h/2`` 0.50-0.54 at the generation's 24.4 µs step; 0.3 leaves
-        the disc moments 0.55-1.14 % off; 0.6 would also take in the planet modes at 7.69 kHz,
+        its modes between are mesh-sensitive planet modes), rv81 0.57 (its stiffer stage puts
+        disc modes at 6.5-7 kHz, ``ω h/2`` 0.50-0.54 at the generation's 24.4 µs step and up to
+        0.551 at 25 µs; 0.3 leaves the disc moments 0.15-0.58 % off at 25 µs where 0.57 gives
+        0.09-0.33 %; 0.6 would, at 24.4 µs, also take in the planet modes at 7.69 kHz,
         ``ω h/2 = 0.590``, whose frequency moves 10 % with the mesh stiffness: measured at
         24.4 µs on a healthy unit at rated load, the sun-planet force 0.85 % off below 4.1 kHz
         with 0.6, 0.07 % with 0.55). Away from the nominal pin stiffness the disc modes are kept
