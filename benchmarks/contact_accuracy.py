@@ -64,13 +64,21 @@ def measure_unit(system, unit, input_torque, speed, duration=0.01, settle=0.05) 
                                                 initial_state=pre.final_state)
             out["loaded_pins_min"] = float(fast.loaded_pins_min.min())
             out["liftoff_fraction"] = float(fast.liftoff_fraction.max())
-        n = fast.t.size
-        keep = slice(n // 8, n - n // 8)
-        for name in NAMES:
-            a, b = getattr(fast, name), getattr(ref, name)
-            out[f"{name}_{sub}"] = 100 * dynamic_rel_error(a, b)
-            if sub == 2:
-                out[f"{name}_2_band"] = 100 * dynamic_rel_error(_band(a, fast.fs)[..., keep],
+        out.update(errors(fast, ref, sub, band=sub == 2))
+    return out
+
+
+def errors(fast, ref, sub: int, band: bool) -> dict:
+    """Relative rms errors [%] of the dynamic parts of NAMES, keys ``name_sub`` (and, with
+    ``band``, ``name_sub_band``: both solutions low-passed below BAND_HZ, outer eighths dropped)."""
+    n = fast.t.size
+    keep = slice(n // 8, n - n // 8)
+    out = {}
+    for name in NAMES:
+        a, b = getattr(fast, name), getattr(ref, name)
+        out[f"{name}_{sub}"] = 100 * dynamic_rel_error(a, b)
+        if band:
+            out[f"{name}_{sub}_band"] = 100 * dynamic_rel_error(_band(a, fast.fs)[..., keep],
                                                                 _band(b, fast.fs)[..., keep])
     return out
 

@@ -23,12 +23,11 @@ import os
 import numpy as np
 import pandas as pd
 
-from contact_accuracy import FS, NAMES, _band
+from contact_accuracy import FS, NAMES, errors
 from rvfault.datasets.batch import unit_seed
 from rvfault.dynamics.contact_model import contact_system
 from rvfault.dynamics.contact_solver import simulate_contact, simulate_contact_reference
 from rvfault.dynamics.presets import get_preset
-from rvfault.dynamics.solver_timing import dynamic_rel_error
 from rvfault.dynamics.tolerances import draw_unit, get_tolerances
 
 
@@ -67,14 +66,7 @@ def measure_run(system, preset, row, tol, window=0.01, lead=0.004, scan=4.0) -> 
             out["liftoff_fraction"] = float(fast.liftoff_fraction.max())
             m = ref.mesh_force[0]
             out["mesh_dynamic_rms_n"] = float(np.std(m - m.mean(axis=-1, keepdims=True)))
-        n = fast.t.size
-        keep = slice(n // 8, n - n // 8)
-        for name in NAMES:
-            a, b = getattr(fast, name), getattr(ref, name)
-            out[f"{name}_{sub}"] = 100 * dynamic_rel_error(a, b)
-            if sub == 2:
-                out[f"{name}_2_band"] = 100 * dynamic_rel_error(_band(a, fast.fs)[..., keep],
-                                                                _band(b, fast.fs)[..., keep])
+        out.update(errors(fast, ref, sub, band=sub == 2))
     return out
 
 

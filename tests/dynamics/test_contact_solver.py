@@ -201,6 +201,18 @@ def test_speed_profile_input_angle_and_bad_arguments():
         simulate_contact(system=SYS, duration=0.001, channels=("nope",))
 
 
+def _discrete_frequencies(K, M, h):
+    # trapezoidal map of M x'' + K x = 0 (the Cayley transform of its state matrix): the
+    # eigen-angles / h are the scheme's frequencies [rad/s], written independently of the solver
+    n = K.shape[0]
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -np.linalg.solve(M, K)
+    eye = np.eye(2 * n)
+    lam = np.linalg.eigvals(np.linalg.solve(eye - h / 2 * A, eye + h / 2 * A))
+    return np.sort(np.abs(np.angle(lam)))[::2] / h
+
+
 def test_period_correction_restores_the_resolved_modes_frequencies():
     # The trapezoidal map of the undamped system M x'' + K x = 0 is the Cayley transform of its
     # state matrix; its eigen-angles / h are the discrete frequencies. With the corrected mass
@@ -214,18 +226,8 @@ def test_period_correction_restores_the_resolved_modes_frequencies():
     B = SYS.disc_vectors
     K = SYS.K_lin + _nominal_stage(SYS, None) * B.T @ B
     w_exact = np.sqrt(np.sort(scipy.linalg.eigh(K, np.diag(SYS.J), eigvals_only=True)))
-    n = SYS.n_dof
-
-    def discrete(M):
-        A = np.zeros((2 * n, 2 * n))
-        A[:n, n:] = np.eye(n)
-        A[n:, :n] = -np.linalg.solve(M, K)
-        I = np.eye(2 * n)
-        lam = np.linalg.eigvals(np.linalg.solve(I - h / 2 * A, I + h / 2 * A))
-        return np.sort(np.abs(np.angle(lam)))[::2] / h
-
-    plain = discrete(np.diag(SYS.J))
-    fixed = discrete(corrected_mass(SYS, h))
+    plain = _discrete_frequencies(K, np.diag(SYS.J), h)
+    fixed = _discrete_frequencies(K, corrected_mass(SYS, h), h)
     resolved = w_exact * h / 2 < 0.3
     assert resolved.sum() >= 1                                   # the 833 Hz mode
     # uncorrected: the trapezoidal period error (2/h) arctan(ωh/2) (a 0.3 % shift at 833 Hz)
@@ -299,18 +301,6 @@ def test_output_arena_threads_never_share_memory():
     for t in threads:
         t.join()
     assert len({a.__array_interface__["data"][0] for a in got}) == 8
-
-
-def _discrete_frequencies(K, M, h):
-    # trapezoidal map of M x'' + K x = 0 (the Cayley transform of its state matrix): the
-    # eigen-angles / h are the scheme's frequencies [rad/s], written independently of the solver
-    n = K.shape[0]
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -np.linalg.solve(M, K)
-    eye = np.eye(2 * n)
-    lam = np.linalg.eigvals(np.linalg.solve(eye - h / 2 * A, eye + h / 2 * A))
-    return np.sort(np.abs(np.angle(lam)))[::2] / h
 
 
 def test_disc_mass_table_keeps_the_disc_modes_period_over_the_pin_stiffness():
