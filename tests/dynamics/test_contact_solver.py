@@ -350,8 +350,8 @@ def test_disc_mass_table_keeps_the_disc_modes_period_over_the_pin_stiffness():
 def test_disc_mass_correction_against_the_reference_where_a_disc_comes_down_to_one_pin():
     # rv81, a 10x cycloid-pitch unit at 25 % load (a disc on 1-3 pins at times: its modes fall
     # from 6.5 to about 3 kHz), 10 ms from a settled state against LSODA rtol 1e-9 on the grid
-    # of the benchmark dataset (24.4 µs): measured 0.7 % on the sun-planet force's dynamic part
-    # with the disc-mass table, 3.0 % with the nominal correction alone (its table zeroed)
+    # of the benchmark dataset (24.4 µs): measured 0.66 % on the sun-planet force's dynamic part
+    # with the disc-mass table, 3.08 % with the nominal correction alone (its table zeroed)
     import rvfault.dynamics.contact_solver as cs
     from rvfault.dynamics.contact_solver import simulate_contact_reference
     from rvfault.dynamics.presets import get_preset
