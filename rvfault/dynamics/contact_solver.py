@@ -667,10 +667,11 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
                                  "use True (default limit 0.3), False, or e.g. 0.6")
     t_nom = float(np.round(np.median(np.abs(T)), 6))
     Mm = corrected_mass(system, h, x_max, t_nom) if x_max > 0 else np.diag(system.J)
-    if x_max > 0:
-        tab_k, tab_c, _ = disc_mass_table(system, h, x_max, t_nom)
+    tab_k, tab_c = (disc_mass_table(system, h, x_max, t_nom)[:2] if x_max > 0
+                    else (np.zeros(2), np.zeros(0)))
+    if tab_k[1] > 0 and np.any(tab_c):
         tab_inv_dk = 1.0 / float(tab_k[1] - tab_k[0])
-    else:
+    else:                                 # no table (no pin stiffness at the nominal load)
         tab_inv_dk, tab_c = 1.0, np.zeros(0)
     A0 = 4.0 / h ** 2 * Mm + 2.0 / h * system.C_lin + system.K_lin
     A0inv = np.linalg.inv(A0)
