@@ -64,6 +64,30 @@ def test_contact_dataset_is_the_same_with_one_or_two_jobs(contact_dataset):
     assert shard_hashes(root / "j1") == shard_hashes(root / "j2")
 
 
+@pytest.mark.slow
+def test_contact_signals_do_not_depend_on_the_batch_size(contact_dataset):
+    # a batch shares only functions of the rigid angles (pin geometry, mesh stiffness) and, for
+    # the period correction, the batch's load, which is one here: runs do not interact, so a
+    # run simulated with another equals the run alone up to the rounding of the stored float32
+    # samples (measured: the TE bit-identical; the housing acceleration, whose transfer path
+    # works on batch-shaped arrays, 1 ulp of float32 in 9 % of one run's samples, 2.6e-8 of its
+    # scale; batch_runs is part of the scenario, so a scenario's bytes stay deterministic)
+    import pandas as pd
+
+    root, sc = contact_dataset
+    sc2 = root / "contact_b2.toml"
+    sc2.write_text(CONTACT.replace("batch_runs = 1", "batch_runs = 2"), encoding="utf-8")
+    generate(sc2, root / "b2", jobs=1, progress=False)
+    key = ["run_id", "channel"]
+    a = pd.read_parquet(root / "j1" / "signals").sort_values(key).reset_index(drop=True)
+    b = pd.read_parquet(root / "b2" / "signals").sort_values(key).reset_index(drop=True)
+    assert len(a) == len(b) == 4 and a[key].equals(b[key])
+    for x, y in zip(a["values"], b["values"]):
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        # 2 ulp of float32 (1.2e-7) relative to the channel's scale
+        np.testing.assert_allclose(x, y, rtol=0, atol=2.5e-7 * np.abs(y).max())
+
+
 def test_runs_table_has_the_contact_columns_in_range(contact_dataset):
     import pandas as pd
 
