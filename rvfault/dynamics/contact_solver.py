@@ -66,9 +66,13 @@ settled_comparison`; relative rms error of the dynamic parts): 2 µm errors of e
 rated load: sun-planet force 0.26 %, disc moments 0.04 %, TE 0.06 %. A lift-off episode (150 µm
 pin-hole error, 25 % load, one disc off the pins 44 % of the window): disc moments 8e-5, TE 7e-6,
 sun-planet force 5.7 % of its dynamic part, which is only 5.6e-4 of the force and rings in the
-5-11 kHz modes of the free disc; ``liftoff_substeps=16`` brings it to 0.30 %. Speed: 36
-simulated run-seconds per CPU-second on the force channels in batches of 16 (31 with 8, 17 with
-1), 18,000-20,000 times the reference (``rvfault bench``). The first call compiles the kernel
+5-11 kHz modes of the free disc; ``liftoff_substeps=16`` brings it to 0.30 %. rv81 over the
+benchmark dataset's kinds of unit (every class healthy, 3x and 10x, 25 and 100 % load, its
+20,480 Hz grid: ``benchmarks/contact_accuracy.py``): every channel within 0.92 % below 4.1 kHz,
+full band up to 2.85 % (disc moments; ``substeps=8``: 0.10 %); lift-off episodes of its units
+within 0.51 % (``benchmarks/liftoff_accuracy.py``). Speed: 36 simulated run-seconds per
+CPU-second on the force channels in batches of 16 (31 with 8, 17 with 1), 18,200-20,000 times
+the reference (``rvfault bench``). The first call compiles the kernel
 (20-25 s, then cached on disk).
 """
 

@@ -124,8 +124,9 @@ def settled_comparison(system, unit, input_torque: float, duration: float,
 
 
 #: rv81 fault units (class, severity, load fraction) whose default-step errors
-#: ``rvfault bench`` reports as ``contact_error_faults``: the largest of
-#: ``benchmarks/contact_accuracy.py`` (sun-planet force 3.25 %, disc moments 3.95 % full band).
+#: ``rvfault bench`` reports as ``contact_error_faults``: where ``benchmarks/contact_accuracy.py``
+#: found them largest before the disc-mass table (sun-planet force 3.25 %, disc moments 3.95 %
+#: full band at 25 µs; with it, at 25 µs in ``rvfault bench``: 0.68 % and 2.55 %).
 BENCH_FAULT_CASES = (("cycloid_pitch", 10.0, 0.25), ("bearing_runout", 3.0, 0.25))
 
 
