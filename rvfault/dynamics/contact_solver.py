@@ -470,6 +470,8 @@ def disc_mass_table(system: ContactSystem, h: float, x_max: float = PERIOD_CORRE
         # c continuous in k_t: the other nodes (k_t = 0, the ends) take the accepted
         # neighbours' values, held beyond the accepted range
         cs = np.interp(kts, kts[ok], cs[ok])
+    for a in (kts, cs, errs):                  # cached: shared by every caller
+        a.flags.writeable = False
     return kts, cs, errs
 
 
@@ -734,7 +736,7 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
            out_plm, out_main, cmg, smg, x_slot, dof_idx, liftoff, pins_min, pins_sum, stats, _nonzeros(Ua), _nonzeros(system.orbit_vectors),
            _nonzeros(system.rotation_vectors), scale, accel, inertia_vec,
            err.pin_gap, err.spall, err.bearing, err.slip, err.crack, err.crack_s,
-           err.crack_tab, tab_inv_dk, np.ascontiguousarray(tab_c))
+           err.crack_tab, tab_inv_dk, np.array(tab_c, dtype=float))   # writable: one kernel type
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     if not np.all(np.isfinite(stats)) or stats[2] > 0:
