@@ -1,9 +1,9 @@
 """Calibrate the ``calibrated`` tolerance preset on the rv81 reducer and print the comparison.
 
-Fits the scale of :func:`rvfault.dynamics.tolerances.calibration_shape` so that the geometric
+Fits the scale of :func:`rvfault.dynamics.defects.tolerances.calibration_shape` so that the geometric
 mean of the TE orders 39 and 40 of healthy units (quasi-static, light load) equals the measured
 2.15 arcsec, then reports the TE statistics of 20 units of the shipped ``calibrated`` preset
-against the measurement (:mod:`rvfault.dynamics.calibration`).
+against the measurement (:mod:`rvfault.dynamics.checks.calibration`).
 
 Run: ``python benchmarks/calibrate_tolerances.py`` (about 3 minutes on one core);
 ``--report-only`` skips the fit.
@@ -13,9 +13,9 @@ import argparse
 import json
 import time
 
-from rvfault.dynamics.calibration import (MEASURED, compare_with_measurement, fit_scale,
+from rvfault.dynamics.checks.calibration import (MEASURED, compare_with_measurement, fit_scale,
                                           healthy_te_statistics)
-from rvfault.dynamics.tolerances import CALIBRATION_SCALE, calibration_shape
+from rvfault.dynamics.defects.tolerances import CALIBRATION_SCALE, calibration_shape
 
 
 def main() -> None:

@@ -4,7 +4,7 @@
 measures it where the benchmark dataset (``scenarios/benchmark.toml``) lives: rv81 units of the
 ``calibrated`` tolerance preset, every class, healthy and at 3x and 10x, at 25 % and 100 % of the
 rated load, 1515 rpm. For each unit the run is pre-rolled 50 ms (4 substeps), then the fast
-solver and ``solve_ivp`` LSODA (rtol 1e-9, :func:`rvfault.dynamics.contact_solver.
+solver and ``solve_ivp`` LSODA (rtol 1e-9, :func:`rvfault.dynamics.contact.solver.
 simulate_contact_reference`) integrate 10 ms from that state. Printed per unit: the fewest
 loaded pins of a disc and its lift-off fraction, and the relative rms error [%] of the dynamic
 parts of the sun-planet forces, the disc moments and the TE, on the benchmark dataset's contact
@@ -22,12 +22,12 @@ import json
 import numpy as np
 import scipy.signal
 
-from rvfault.dynamics.contact_model import contact_system
-from rvfault.dynamics.contact_solver import simulate_contact, simulate_contact_reference
-from rvfault.dynamics.parameters import paper_operating_point
+from rvfault.dynamics.contact.model import contact_system
+from rvfault.dynamics.contact.solver import simulate_contact, simulate_contact_reference
+from rvfault.dynamics.parts.parameters import paper_operating_point
 from rvfault.dynamics.presets import get_preset
-from rvfault.dynamics.solver_timing import dynamic_rel_error
-from rvfault.dynamics.tolerances import draw_unit, get_tolerances
+from rvfault.dynamics.checks.timing import dynamic_rel_error
+from rvfault.dynamics.defects.tolerances import draw_part_errors, get_tolerances
 
 NAMES = ("mesh_force", "cycloid_moment", "transmission_error")
 CLASSES = ("healthy", "pin_hole", "cycloid_pitch", "cycloid_runout", "carrier_hole",
@@ -91,7 +91,7 @@ def measure(seed: int = 11, severities=(3.0, 10.0), loads=(0.25, 1.0)):
     speed = paper_operating_point().input_speed
     for fault in CLASSES:
         for sev in ((1.0,) if fault == "healthy" else severities):
-            unit = draw_unit(np.random.default_rng(seed), tol, p.design.geometry, fault=fault,
+            unit = draw_part_errors(np.random.default_rng(seed), tol, p.design.geometry, fault=fault,
                              severity=sev)
             for load in loads:
                 row = {"fault": fault, "severity": sev, "load": load}

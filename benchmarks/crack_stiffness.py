@@ -1,7 +1,7 @@
 """The cracked planet tooth's stiffness loss: finite elements against the potential-energy model.
 
-An independent check of :mod:`rvfault.dynamics.tooth_crack` (issue #11) with the plane-stress
-FE tooth of :mod:`rvfault.dynamics.tooth_fe`: one tooth of the planet of ``Geometry()`` on a
+An independent check of :mod:`rvfault.dynamics.stiffness.tooth_crack` (issue #11) with the plane-stress
+FE tooth of :mod:`rvfault.dynamics.stiffness.tooth_fe`: one tooth of the planet of ``Geometry()`` on a
 3-pitch rim sector 3 modules deep (clamped inner arc and cuts), a root slit of depth q·S_f from
 the loaded flank's root, a unit force along the line of action spread over a 0.1 mm
 half-width patch. Printed (every number computed here):
@@ -25,8 +25,8 @@ import argparse
 
 import numpy as np
 
-from rvfault.dynamics.parameters import Geometry
-from rvfault.dynamics.tooth_fe import crack_comparison, mesh_sizes, solve_tooth, tooth_mesh
+from rvfault.dynamics.parts.parameters import Geometry
+from rvfault.dynamics.stiffness.tooth_fe import crack_comparison, mesh_sizes, solve_tooth, tooth_mesh
 
 CRACKS = (0.1, 0.2, 0.3, 0.5)
 

@@ -25,16 +25,16 @@ import pandas as pd
 
 from contact_accuracy import FS, NAMES, errors
 from rvfault.datasets.batch import unit_seed
-from rvfault.dynamics.contact_model import contact_system
-from rvfault.dynamics.contact_solver import simulate_contact, simulate_contact_reference
+from rvfault.dynamics.contact.model import contact_system
+from rvfault.dynamics.contact.solver import simulate_contact, simulate_contact_reference
 from rvfault.dynamics.presets import get_preset
-from rvfault.dynamics.tolerances import draw_unit, get_tolerances
+from rvfault.dynamics.defects.tolerances import draw_part_errors, get_tolerances
 
 
 def measure_run(system, preset, row, tol, window=0.01, lead=0.004, scan=4.0) -> dict | None:
     """Errors [%] in the first lift-off episode of one run (None if no disc lifts off)."""
     fault = row["label"]
-    unit = draw_unit(np.random.default_rng(unit_seed(int(row["root_seed"]), int(row["unit_id"]))),
+    unit = draw_part_errors(np.random.default_rng(unit_seed(int(row["root_seed"]), int(row["unit_id"]))),
                      tol, preset.design.geometry, fault=fault,
                      severity=float(row["severity"]) if fault != "healthy" else 1.0)
     T, w = float(row["input_torque_Nm"]), float(row["input_speed_rad_s"])

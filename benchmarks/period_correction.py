@@ -3,7 +3,7 @@
 For each reducer preset, two healthy units of its tolerance preset (``calibrated`` for rv81,
 ``paper`` for the paper's reducer) at 25 % and 100 % of the rated load, 1515 rpm: the fast solver
 (Newmark, 25 µs, output 20 kHz) and ``solve_ivp`` LSODA (rtol 1e-9) integrate 20 ms from one
-settled state of the run (:func:`rvfault.dynamics.solver_timing.settled_comparison`). Printed:
+settled state of the run (:func:`rvfault.dynamics.checks.timing.settled_comparison`). Printed:
 the relative rms error [%] of the dynamic parts of the sun-planet forces, the disc moments and
 the TE, for period-correction limits ``ω h/2`` of 0.3, 0.57, 0.6 and 1.0, full band and in the band
 below 4096 Hz (the anti-aliasing cutoff of a 10240 Hz dataset: what a dataset records; zero-phase
@@ -19,12 +19,12 @@ import json
 import numpy as np
 import scipy.signal
 
-from rvfault.dynamics.contact_model import contact_system
-from rvfault.dynamics.contact_solver import simulate_contact
-from rvfault.dynamics.parameters import paper_operating_point
+from rvfault.dynamics.contact.model import contact_system
+from rvfault.dynamics.contact.solver import simulate_contact
+from rvfault.dynamics.parts.parameters import paper_operating_point
 from rvfault.dynamics.presets import get_preset, reducer_names
-from rvfault.dynamics.solver_timing import dynamic_rel_error, settled_comparison
-from rvfault.dynamics.tolerances import draw_unit, get_tolerances
+from rvfault.dynamics.checks.timing import dynamic_rel_error, settled_comparison
+from rvfault.dynamics.defects.tolerances import draw_part_errors, get_tolerances
 
 NAMES = ("mesh_force", "cycloid_moment", "transmission_error")
 LIMITS = (0.3, 0.57, 0.6, 1.0)
@@ -43,7 +43,7 @@ def measure(preset_name: str, seeds=(5, 6), loads=(1.0, 0.25), duration=0.02) ->
     w = paper_operating_point().input_speed
     rows = []
     for seed in seeds:
-        unit = draw_unit(np.random.default_rng(seed), tol, p.design.geometry, fault="healthy")
+        unit = draw_part_errors(np.random.default_rng(seed), tol, p.design.geometry, fault="healthy")
         for load in loads:
             T = load * p.rated_input_torque
             c = settled_comparison(system, unit, T, duration)

@@ -61,9 +61,9 @@ CASES = [
     # presets are named by the scenario keys that select them
     ("get_preset", lambda: rvfault.get_preset("rv100"), "reducer"),
     ("get_tolerances", lambda: rvfault.get_tolerances("tight"), "tolerances"),
-    ("draw_unit", lambda: rvfault.draw_unit(np.random.default_rng(1), "calibrated",
+    ("draw_part_errors", lambda: rvfault.draw_part_errors(np.random.default_rng(1), "calibrated",
                                             DESIGN.geometry, fault="gear_crack"), "fault"),
-    ("draw_unit", lambda: rvfault.draw_unit(np.random.default_rng(1), "calibrated",
+    ("draw_part_errors", lambda: rvfault.draw_part_errors(np.random.default_rng(1), "calibrated",
                                             DESIGN.geometry, fault="pin_hole", severity=-1),
      "severity"),
     ("UnitErrors", lambda: rvfault.UnitErrors(**{**rvfault.UnitErrors.zero(40, 39).to_dict(),

@@ -168,7 +168,61 @@ def test_the_import_scanner_sees_function_level_and_relative_imports():
     # rig/record.py imports the solver inside a function, relatively (``..dynamics``): the
     # contract is only as good as the scanner, so it must see such an import
     record = {t for m, _, t in internal_edges() if m == "rvfault.rig.record"}
-    assert "rvfault.dynamics.solver" in record
+    assert "rvfault.dynamics.linear.solver" in record
     # and a module-level relative import two levels up (``from .._io import ...``)
     generation = {t for m, _, t in internal_edges() if m == "rvfault.datasets.generation"}
     assert "rvfault._io" in generation
+
+
+# -- the wings of the dynamics layer ---------------------------------------------------------
+
+#: rank of each wing of ``rvfault.dynamics`` (``presets`` is a module at the wing's root; the
+#: root ``__init__`` only maps strings, like the package root)
+WING_RANK = {"": 0, "parts": 0, "stiffness": 1, "defects": 2, "assembly": 3, "linear": 4,
+             "contact": 4, "drive": 5, "presets": 6, "checks": 7}
+
+
+def wing_of(module: str) -> str:
+    parts = module.split(".")
+    return parts[2] if len(parts) > 2 else ""
+
+
+DYNAMICS = {m for m in MODULES if layer_of(m) == "dynamics"}
+
+
+def test_every_dynamics_module_is_in_a_wing():
+    loose = [m for m in DYNAMICS if wing_of(m) not in WING_RANK]
+    assert not loose, f"dynamics modules outside every wing: {loose}"
+    # a wing is a subpackage with a docstring naming what each of its modules does
+    for wing in WING_RANK:
+        init = PACKAGE / "dynamics" / wing / "__init__.py"
+        if wing in ("", "presets"):
+            continue
+        doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8")))
+        assert doc, f"{init} has no docstring"
+        for mod in sorted(p.stem for p in init.parent.glob("*.py") if p.stem != "__init__"):
+            assert f"``{mod}``" in doc, f"{init}: the docstring does not name ``{mod}``"
+
+
+def test_dynamics_wings_import_downwards_only():
+    bad = []
+    for module, line, target in internal_edges():
+        if module not in DYNAMICS or target not in DYNAMICS:
+            continue
+        a, b = wing_of(module), wing_of(target)
+        if a == "" and module == "rvfault.dynamics":
+            bad.append(f"{where(module, line)}: the dynamics root imports {target}")
+        elif WING_RANK[b] > WING_RANK[a]:
+            bad.append(f"{where(module, line)}: {module} ({a}) imports {target} ({b}), a higher "
+                       "wing")
+        elif {a, b} == {"linear", "contact"}:
+            bad.append(f"{where(module, line)}: {module} imports {target}: the linear and the "
+                       "contact model must not import each other")
+    assert not bad, "\n".join(bad)
+
+
+def test_the_wing_contract_sees_a_violation():
+    # the contract is only as good as its ranks: the old layout had the contact solver import
+    # the presets (a wing above it); that edge must be reported as pointing up
+    assert WING_RANK["presets"] > WING_RANK["contact"] > WING_RANK["assembly"]
+    assert WING_RANK["linear"] == WING_RANK["contact"]

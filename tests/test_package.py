@@ -50,7 +50,7 @@ def same(a, b) -> bool:
 @pytest.fixture(scope="module")
 def calls(tiny_dataset):
     """Public name -> a function making one call of it with small valid arguments."""
-    from rvfault.dynamics.solver import make_problem
+    from rvfault.dynamics.linear.solver import make_problem
 
     design = rvfault.reducer_example()
     op = rvfault.paper_operating_point()
@@ -83,10 +83,12 @@ def calls(tiny_dataset):
         "get_preset": lambda: rvfault.get_preset("rv81").design,
         "reducer_names": rvfault.reducer_names,
         "get_tolerances": lambda: rvfault.get_tolerances("calibrated").to_dict(),
-        "draw_unit": lambda: rvfault.draw_unit(np.random.default_rng(5), "calibrated",
+        "draw_part_errors": lambda: rvfault.draw_part_errors(np.random.default_rng(5), "calibrated",
                                                rvfault.get_preset("rv81").design.geometry,
                                                fault="pin_hole", severity=3.0),
         "UnitErrors": lambda: rvfault.UnitErrors.zero(40, 39),
+        "draw_equivalent_errors": lambda: rvfault.draw_equivalent_errors(
+            np.random.default_rng(5)).amplitudes,
         "simulate_contact": lambda: rvfault.simulate_contact(
             design, input_torque=op.input_torque, duration=0.005, fs=8000.0,
             input_speed=op.input_speed).mesh_force,
@@ -96,7 +98,7 @@ def calls(tiny_dataset):
 def test_submodules_were_all_imported():
     # the checks below run after every submodule is imported: that is when a submodule of the
     # same name as a public function used to replace it on the package
-    assert {"rvfault.dynamics.solver", "rvfault.dynamics.kinematics", "rvfault.plots",
+    assert {"rvfault.dynamics.linear.solver", "rvfault.dynamics.parts.kinematics", "rvfault.plots",
             "rvfault.datasets.reader", "rvfault.learn.benchmark"} <= set(SUBMODULES)
 
 
@@ -117,6 +119,28 @@ def test_every_public_callable_is_called_twice_and_agrees(calls):
         first, second = calls[name](), calls[name]()
         assert first is not None, name
         assert same(first, second), f"rvfault.{name}: two calls disagree"
+
+
+def test_dynamics_layer_names_are_the_package_names_and_agree_twice(calls):
+    # every public name of the dynamics layer is also reachable as rvfault.dynamics.<name>,
+    # is the same object as rvfault.<name>, and a call through it agrees twice
+    import rvfault.dynamics as dyn
+
+    assert set(dyn.__all__) <= set(rvfault.__all__)
+    wings = {"assembly", "checks", "contact", "defects", "drive", "linear", "parts", "stiffness"}
+    assert not wings & set(dyn.__all__), "a public name shadows a wing"
+    for name in dyn.__all__:
+        obj = getattr(dyn, name)
+        assert not isinstance(obj, types.ModuleType), f"rvfault.dynamics.{name} is a module"
+        assert obj is getattr(rvfault, name), name
+        if callable(obj) and name in calls:
+            assert same(calls[name](), calls[name]()), f"rvfault.dynamics.{name}"
+
+
+def test_renamed_name_warns_and_still_works():
+    with pytest.warns(FutureWarning, match="draw_part_errors"):
+        old = rvfault.draw_unit
+    assert old is rvfault.draw_part_errors
 
 
 def test_simulate_twice_has_the_documented_shape():

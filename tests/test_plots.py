@@ -9,7 +9,7 @@ pytest.importorskip("matplotlib")
 
 from rvfault import plots  # noqa: E402
 from rvfault.signal.bands import Band, characteristic_bands  # noqa: E402
-from rvfault.dynamics.parameters import Geometry  # noqa: E402
+from rvfault.dynamics.parts.parameters import Geometry  # noqa: E402
 
 
 def test_confusion(tmp_path):

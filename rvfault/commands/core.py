@@ -41,8 +41,8 @@ def _positive(name, value):
 def frequencies(args: argparse.Namespace) -> int:
     from rvfault import units
     from rvfault.commands._output import emit
-    from rvfault.dynamics.kinematics import MAX_INPUT_SPEED_RPM, kinematics
-    from rvfault.dynamics.parameters import PAPER_SPEED_RPM, reducer_example
+    from rvfault.dynamics.parts.kinematics import MAX_INPUT_SPEED_RPM, kinematics
+    from rvfault.dynamics.parts.parameters import PAPER_SPEED_RPM, reducer_example
     from rvfault.errors import ParameterError
 
     _positive("--speed", args.speed)
@@ -64,9 +64,9 @@ def frequencies(args: argparse.Namespace) -> int:
 
 def modes(args: argparse.Namespace) -> int:
     from rvfault.commands._output import emit
-    from rvfault.dynamics.model import system_matrices
-    from rvfault.dynamics.parameters import paper_operating_point, reducer_example
-    from rvfault.dynamics.stability import floquet_multipliers, modal_analysis
+    from rvfault.dynamics.assembly.matrices import system_matrices
+    from rvfault.dynamics.parts.parameters import paper_operating_point, reducer_example
+    from rvfault.dynamics.linear.stability import floquet_multipliers, modal_analysis
 
     m = system_matrices(reducer_example(), paper_operating_point())
     md = modal_analysis(m)
@@ -89,7 +89,7 @@ def modes(args: argparse.Namespace) -> int:
 
 def validate(args: argparse.Namespace) -> int:
     from rvfault.commands._output import emit
-    from rvfault.dynamics.validation import (contact_checks, format_contact_checks,
+    from rvfault.dynamics.checks.validation import (contact_checks, format_contact_checks,
                                              format_report, validation_report)
 
     _positive("--duration", args.duration)
@@ -104,7 +104,7 @@ def validate(args: argparse.Namespace) -> int:
 
 
 def bench(args: argparse.Namespace) -> int:
-    from rvfault.dynamics.solver_timing import format_bench, solver_benchmark
+    from rvfault.dynamics.checks.timing import format_bench, solver_benchmark
     from rvfault.commands._output import emit
     from rvfault.errors import ParameterError
 

@@ -30,7 +30,7 @@ robot program states them, and converted to SI here, once.
     payload_arm_m = 0.0
     payload_time_s = 0.0
 
-    [motor]                                # optional; defaults of rvfault.dynamics.drive.Motor
+    [motor]                                # optional; defaults of rvfault.dynamics.drive.joint.Motor
     speed_bandwidth_hz = 30.0
 
 Segment kinds and their keys: ``constant`` (speed_deg_s, duration_s), ``ramp``
@@ -109,10 +109,10 @@ def _build(c, key, cls, kwargs, keys=None, table=None):
 
 
 def parse_profiles(c, doc: dict, names, ratio: float) -> tuple:
-    """The :class:`rvfault.dynamics.drive.JointMotion` of each name of ``[operating]
+    """The :class:`rvfault.dynamics.drive.joint.JointMotion` of each name of ``[operating]
     profiles`` (in order), from the tables of ``doc``; ``c`` is the scenario's checker."""
-    from ..dynamics.drive import JointLoad, JointMotion, Motor
-    from ..dynamics.profiles import SEGMENT_KINDS, Sequence
+    from ..dynamics.drive.joint import JointLoad, JointMotion, Motor
+    from ..dynamics.drive.profiles import SEGMENT_KINDS, Sequence
 
     profiles = c.get(doc, "profile", "table", "", fix="add a [profile.<name>] table for each "
                      "name of operating.profiles")
@@ -173,7 +173,7 @@ def peak_input_rpm(motion, ratio: float) -> float:
     """Largest commanded input speed of a profile [rpm]."""
     import numpy as np
 
-    from ..dynamics.profiles import evaluate, pieces
+    from ..dynamics.drive.profiles import evaluate, pieces
 
     P = pieces(motion.profile)
     t = np.linspace(0.0, P.end, 20001)

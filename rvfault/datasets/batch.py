@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics.workspace import OutputArena
+from ..dynamics.contact.workspace import OutputArena
 from ..errors import SolverError
 from . import schema
 from ._workers import worker_init
@@ -31,7 +31,7 @@ TABLES = schema.TABLES
 
 
 #: This process's output memory, reused batch after batch (see
-#: :mod:`rvfault.dynamics.workspace`; it holds nothing until the first batch).
+#: :mod:`rvfault.dynamics.contact.workspace`; it holds nothing until the first batch).
 _ARENA = OutputArena()
 
 
@@ -136,26 +136,26 @@ def _unit_errors(settings: RecordSettings, spec):
     """The unit's errors, drawn from its seed: UnitErrors (contact) or ManufacturingErrors."""
     rng = np.random.default_rng(unit_seed(settings.seed, spec.unit_id))
     if settings.model == "contact":
-        from ..dynamics.tolerances import draw_unit as draw_part_errors
+        from ..dynamics.defects.tolerances import draw_part_errors
 
         classes = spec.fault.classes
         return draw_part_errors(rng, settings.tolerances, settings.design.geometry,
                                 fault=classes or "healthy",
                                 severity=spec.fault.severity if classes else 1.0,
                                 sizes=dict(spec.fault.sizes))
-    from ..rig.faults import draw_unit
+    from ..dynamics.defects.fault_classes import draw_equivalent_errors
 
-    return draw_unit(rng, spec.fault, settings.design.geometry.n_discs,
+    return draw_equivalent_errors(rng, spec.fault, settings.design.geometry.n_discs,
                      settings.healthy_tolerance)
 
 
 def unit_metrics(settings: RecordSettings, specs) -> dict:
     """Contact model: each unit's inspection figures
-    (:func:`rvfault.dynamics.tolerances.part_metrics`, metres), by unit id (str), drawn again
+    (:func:`rvfault.dynamics.defects.tolerances.part_metrics`, metres), by unit id (str), drawn again
     from the unit seeds (deterministic); ``{}`` for the paper-linear model."""
     if settings.model != "contact":
         return {}
-    from ..dynamics.tolerances import part_metrics
+    from ..dynamics.defects.tolerances import part_metrics
 
     out = {}
     for s in specs:
@@ -176,7 +176,7 @@ def _json_safe(x):
 
 def record_batch(settings: RecordSettings, specs, errors):
     """The rig's recording of runs of one speed (:func:`rvfault.rig.record.record_batch`)."""
-    from ..dynamics.parameters import OperatingPoint
+    from ..dynamics.parts.parameters import OperatingPoint
     from ..rig.record import record_batch as record
     from ..rig.sensors import SensorSetup
     from ..units import rpm_to_rad_s
@@ -258,7 +258,7 @@ def simulate_batch(settings: RecordSettings, specs) -> tuple:
 
 def build_tables(settings: RecordSettings, specs, errors, rec) -> dict:
     """The three tables of a batch (:mod:`rvfault.datasets.schema`)."""
-    from ..dynamics.transmission_error import ERROR_SOURCES
+    from ..dynamics.defects.error_sources import ERROR_SOURCES
     from ..rig.sensors import ANALOG, CHANNEL_UNITS
     from ..signal.spectra import amplitude_spectrum
     from ..units import rpm_to_rad_s

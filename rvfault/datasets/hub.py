@@ -27,7 +27,7 @@ Hugging Face
 ``signals``, ``spectra``, and ``features`` when a feature table is present), so that
 ``datasets.load_dataset(DIR, "signals")`` reads one table, and the ``label`` column of ``runs``
 declared as a ``ClassLabel`` whose names are :func:`label_names` (the class order of the fault
-catalogue, :data:`rvfault.rig.faults.FAULT_CLASSES`, then combinations).
+catalogue, :data:`rvfault.dynamics.defects.fault_classes.FAULT_CLASSES`, then combinations).
 
 Examples
 --------
@@ -53,19 +53,19 @@ HF_DTYPES = {"int32": "int32", "int64": "int64", "uint64": "uint64", "float64": 
              "string": "string", "large_list<float32>": "large_list<float32>",
              "double": "float64", "large_string": "large_string"}
 
-#: Keyphase channel -> the field of :class:`rvfault.dynamics.kinematics.Kinematics` giving the
+#: Keyphase channel -> the field of :class:`rvfault.dynamics.parts.kinematics.Kinematics` giving the
 #: rate of its shaft [Hz] (one pulse per revolution).
 KEYPHASE_SHAFTS = {"keyphase_input": "input_hz", "keyphase_output": "output_hz"}
 
 
 def label_names(labels) -> list:
-    """Labels in class order: those of :data:`rvfault.rig.faults.FAULT_CLASSES` present, in
+    """Labels in class order: those of :data:`rvfault.dynamics.defects.fault_classes.FAULT_CLASSES` present, in
     its order, then the others (combinations such as ``pin_hole+carrier_hole``) sorted.
 
     The index of a label in this list is its integer class (the ``ClassLabel`` of the card,
     ``y`` of the window datasets).
     """
-    from ..rig.faults import FAULT_CLASSES
+    from ..dynamics.defects.fault_classes import FAULT_CLASSES
 
     present = {str(x) for x in labels}
     return [c for c in FAULT_CLASSES if c in present] + sorted(present - set(FAULT_CLASSES))
@@ -84,7 +84,7 @@ def record_resolution(reducer: str, speeds_rpm, duration_s: float, fs_hz: float)
     ``pin_lobe_gap_lines`` (``T f_H``: lines between the pin family ``z_g f_H`` and the lobe
     family ``z_p f_H``); ``keyphase_pulses``: keyphase channel -> pulses per record ``T f``.
     """
-    from ..dynamics.kinematics import kinematics
+    from ..dynamics.parts.kinematics import kinematics
     from ..dynamics.presets import get_reducer
     from ..signal.bands import MODULATORS, band_half_width
     from ..units import rpm_to_rad_s
@@ -230,10 +230,10 @@ def summarize(manifest: dict, cells, *, duration_s: float, channel_units: dict,
 
 def severity_units(labels, model: str) -> dict:
     """What the ``severity`` of each label measures: a local fault's physical size
-    (:data:`rvfault.dynamics.local_faults.SIZE_UNITS`), else a multiple of the healthy part
+    (:data:`rvfault.dynamics.defects.local_faults.SIZE_UNITS`), else a multiple of the healthy part
     size (contact model) or of the paper's typical error (paper-linear); combinations list
     their classes' units."""
-    from ..dynamics.local_faults import SIZE_UNITS
+    from ..dynamics.defects.local_faults import SIZE_UNITS
 
     multiple = "× healthy part size" if model == "contact" else "× typical δ"
     out = {}

@@ -48,24 +48,24 @@ Format
 Models and severities
 ---------------------
 ``model = "contact"`` (the default) simulates the pin-resolved, one-sided cycloid contact
-(:func:`rvfault.dynamics.contact_solver.simulate_contact`) with the part errors of
-:func:`rvfault.dynamics.tolerances.draw_unit` drawn from the ``[faults] tolerances`` preset
-(:func:`rvfault.dynamics.tolerances.get_tolerances`). A severity is then the size of the raised
+(:func:`rvfault.dynamics.contact.solver.simulate_contact`) with the part errors of
+:func:`rvfault.dynamics.defects.tolerances.draw_part_errors` drawn from the ``[faults] tolerances`` preset
+(:func:`rvfault.dynamics.defects.tolerances.get_tolerances`). A severity is then the size of the raised
 part (realised rms of a scatter or series, magnitude of an offset) as a multiple of its
 expected healthy size, in (0, 50]; ``healthy_tolerance = x`` scales every healthy part of the
 preset by x (``TolerancePreset.scaled``), in (0, 50].
 
 Local faults (``pin_wear``, ``pin_missing``, ``lobe_spall``, ``crank_bearing_outer``,
 ``crank_bearing_inner``, ``main_bearing_outer``; contact model only,
-:mod:`rvfault.dynamics.local_faults`) have a physical size instead of a multiple:
+:mod:`rvfault.dynamics.defects.local_faults`) have a physical size instead of a multiple:
 ``local_sizes = { pin_wear = [10.0, 20.0], lobe_spall = [800.0] }`` in ``[faults]`` gives the
 sizes of each (µm; 1 for a missing pin), one fault condition per size; a combination with
 distributed classes runs every severity with every size of its local classes. The severity of a
 local-only condition is its size.
 
 ``model = "paper-linear"`` is the paper's linear equivalent model
-(:mod:`rvfault.dynamics.solver`) with the eight equivalent errors of
-:func:`rvfault.rig.faults.draw_unit`: a severity is a multiple of the paper's typical δ (at most
+(:mod:`rvfault.dynamics.linear.solver`) with the eight equivalent errors of
+:func:`rvfault.dynamics.defects.fault_classes.draw_equivalent_errors`: a severity is a multiple of the paper's typical δ (at most
 δ = 1 mm), healthy units draw δ uniform in [0, healthy_tolerance]·typical, and the key
 ``tolerances`` does not apply (an error). Its datasets are byte-for-byte those of before the
 contact model (signals and spectra shards).
@@ -305,7 +305,7 @@ class Scenario:
         for the paper-linear model."""
         if self.model != "contact":
             return None
-        from ..dynamics.tolerances import get_tolerances
+        from ..dynamics.defects.tolerances import get_tolerances
 
         tol = get_tolerances(self.tolerances)
         return tol if self.healthy_tolerance == 1.0 else tol.scaled(self.healthy_tolerance)
@@ -401,8 +401,8 @@ class _Checker:
 
 def parse_scenario(text: str, where: str = "<scenario>") -> Scenario:
     """Parse and check scenario text; ``where`` names the file in errors."""
-    from ..rig.faults import CONTACT_MAX_SEVERITY, FAULT_CLASSES, FaultSpec, max_severity
-    from ..dynamics.kinematics import kinematics
+    from ..dynamics.defects.fault_classes import CONTACT_MAX_SEVERITY, FAULT_CLASSES, FaultSpec, max_severity
+    from ..dynamics.parts.kinematics import kinematics
     from ..rig.sensors import CHANNEL_UNITS, SensorSetup, minimum_fs
     from ..units import rpm_to_rad_s
 
@@ -456,8 +456,8 @@ def parse_scenario(text: str, where: str = "<scenario>") -> Scenario:
             c.fail("faults.combined", f"bad combination {combo!r}",
                    "give lists of two or more distinct fault classes (not healthy)")
         combos.append(tuple(combo))
-    # local faults (issue 11): sizes per class, physical units (rvfault.dynamics.local_faults)
-    from ..dynamics.local_faults import LOCAL_CLASSES, SIZE_RANGES, SIZE_UNITS
+    # local faults (issue 11): sizes per class, physical units (rvfault.dynamics.defects.local_faults)
+    from ..dynamics.defects.local_faults import LOCAL_CLASSES, SIZE_RANGES, SIZE_UNITS
 
     used_local = sorted({x for g in [(x,) for x in faulty] + combos for x in g
                          if x in LOCAL_CLASSES})
@@ -483,7 +483,7 @@ def parse_scenario(text: str, where: str = "<scenario>") -> Scenario:
                     check=lambda v: 0 < v <= CONTACT_MAX_SEVERITY,
                     fix=f"give a factor in (0, {CONTACT_MAX_SEVERITY:g}] of every healthy "
                     "part size of the tolerance preset (1.0 = the preset)")
-        from ..dynamics.tolerances import tolerance_names
+        from ..dynamics.defects.tolerances import tolerance_names
 
         tol_names = tolerance_names()
         tolerances = c.get(f, "tolerances", "str", "faults.",

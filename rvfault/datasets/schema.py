@@ -170,7 +170,7 @@ def failed_path(batch: int) -> str:
 def runs_column_names(sources, n_discs: int, profile: bool = False) -> list:
     """Every column of ``runs`` in file order, per-source templates expanded.
 
-    ``sources`` are the error source names (``rvfault.dynamics.transmission_error``), in order;
+    ``sources`` are the error source names (``rvfault.dynamics.defects.error_sources``), in order;
     ``profile``: with the columns of profile datasets.
     """
     names = []
@@ -290,7 +290,7 @@ def build_manifest(*, rvfault_version: str, name: str, scenario_file: str,
 
     ``model`` and ``reducer`` name the dynamic model and the reducer preset; ``tolerances`` is
     the contact model's ``TolerancePreset.to_dict()`` (None for paper-linear); ``units`` maps
-    each unit id (str) to its inspection figures (``rvfault.dynamics.tolerances.part_metrics``,
+    each unit id (str) to its inspection figures (``rvfault.dynamics.defects.tolerances.part_metrics``,
     metres; ``{}`` for paper-linear).
     """
     n_runs = sum(s["rows"] for s in shards.get("runs", ()))
@@ -396,10 +396,10 @@ def card_text(manifest: dict, *, description: str, duration_s: float, speeds_rpm
 
 def _runs_fields(manifest: dict) -> list:
     """(name, dtype) of every column of ``runs`` as the batch writer lays it out: the error
-    sources (:data:`rvfault.dynamics.transmission_error.ERROR_SOURCES`) on each disc of the
+    sources (:data:`rvfault.dynamics.defects.error_sources.ERROR_SOURCES`) on each disc of the
     manifest's reducer preset."""
     from ..dynamics.presets import get_reducer
-    from ..dynamics.transmission_error import ERROR_SOURCES
+    from ..dynamics.defects.error_sources import ERROR_SOURCES
 
     n_discs = get_reducer(manifest.get("reducer", "paper")).geometry.n_discs
     schema = arrow_schema("runs", [s.name for s in ERROR_SOURCES], n_discs,

@@ -1,13 +1,13 @@
 """Named reducer presets: the paper's reducer and a ratio-81 robot-joint RV reducer.
 
-A preset is a reducer *type* (:class:`~rvfault.dynamics.parameters.ReducerDesign`) together with
+A preset is a reducer *type* (:class:`~rvfault.dynamics.parts.parameters.ReducerDesign`) together with
 the figures a catalogue gives for it (rated torque, torsional rigidity, lost motion), so that the
 model can be checked against them (``rvfault validate``). Scenarios name a preset with
 ``reducer = "<name>"``; :func:`get_reducer` returns its design, :func:`get_preset` the whole
 record, :func:`reducer_names` the names.
 
 ``paper``
-    The reference paper's reducer, :func:`~rvfault.dynamics.parameters.reducer_example`
+    The reference paper's reducer, :func:`~rvfault.dynamics.parts.parameters.reducer_example`
     (ratio 121). Its catalogue figures are unknown (the paper gives none): ``catalogue`` is None.
 
 ``rv81``
@@ -54,7 +54,7 @@ record, :func:`reducer_names` the names.
                                                   RV-40E catalogue value, 108 N·m/arcmin
                                                   (see :func:`rv81_carrier_path_stiffness`)
     profile modification          Δr_rp = +3.5 µm the stage defaults of
-                                  Δr_p = -2 µm    :func:`~rvfault.dynamics.cycloid_contact.cycloid_stage_example`
+                                  Δr_p = -2 µm    :func:`~rvfault.dynamics.contact.cycloid.cycloid_stage_example`
                                                   (positive equidistant, negative shift, the usual
                                                   RV combination): first contact after 0.32 arcmin
                                                   each way, lost motion 0.87 arcmin at ±3 % rated
@@ -69,7 +69,7 @@ record, :func:`reducer_names` the names.
                                                   between 3e8 and 5e8 (computed with
                                                   ``stiffness_report``)
     cycloid_pin (linear model)    Hertz           Σ k_ni l_i² at half the rated moment per disc
-                                                  (:func:`~rvfault.dynamics.cycloid_stiffness.cycloid_pin_stiffness`)
+                                                  (:func:`~rvfault.dynamics.stiffness.cycloid.cycloid_pin_stiffness`)
     rated torque                  412 N·m         RV-40E catalogue rating (output, at 15 rpm);
                                                   RV-20E-81: 167 N·m (same catalogue)
     rigidity range                39-130          RV-20E (49) and RV-40E (108) catalogue
@@ -85,7 +85,7 @@ record, :func:`reducer_names` the names.
     to the output, the output angle traces a hysteresis curve; the *lost motion* is the torsion
     angle at the mid-points of the curve's width within ±3 % of the rated torque; the *torsional
     rigidity* is the slope b/a of the curve above that region (rvfault: between 50 % and 100 % of
-    the rated torque, :func:`~rvfault.dynamics.contact_model.stiffness_report`).
+    the rated torque, :func:`~rvfault.dynamics.contact.model.stiffness_report`).
 
 Adding a preset: write a ``_make_<name>()`` returning a :class:`ReducerPreset` and add it to
 ``_FACTORIES``.
@@ -107,8 +107,8 @@ from functools import lru_cache
 from dataclasses import dataclass, replace
 
 from ..errors import ParameterError
-from .cycloid_contact import CycloidStageDesign, cycloid_stage_example
-from .parameters import (Damping, Geometry, Inertias, ReducerDesign, Stiffnesses,
+from .contact.cycloid import CycloidStageDesign, cycloid_stage_example
+from .parts.parameters import (Damping, Geometry, Inertias, ReducerDesign, Stiffnesses,
                          reducer_example, PAPER_POWER_W, PAPER_SPEED_RPM)
 
 __all__ = ["CatalogueFigures", "ReducerPreset", "get_reducer", "get_preset", "reducer_names",
@@ -162,10 +162,10 @@ class ReducerPreset:
         None where no catalogue exists (the paper's reducer).
     stage : CycloidStageDesign
         The pin-resolved cycloid stage (profile modification, pin stiffness, per-crank bearings)
-        of :mod:`rvfault.dynamics.cycloid_contact`.
+        of :mod:`rvfault.dynamics.contact.cycloid`.
     period_correction : float
-        The contact solver's default limit of ``ω h/2`` below which a mode's trapezoidal period
-        error is removed (:func:`rvfault.dynamics.contact_solver.corrected_mass`), chosen per
+        (read from ``stage.period_correction``) The contact solver's default limit of ``ω h/2`` below which a mode's trapezoidal period
+        error is removed (:func:`rvfault.dynamics.contact.solver.corrected_mass`), chosen per
         design from measurements against the scipy reference at the default 25 µs step
         (``benchmarks/period_correction.py``, two healthy units at 25 % and 100 % load): paper
         0.3 (sun-planet force 1.0-1.9 % off, 0.10-0.18 % below 4.1 kHz; 0.6 gives 1.1-3.2 %:
@@ -176,7 +176,7 @@ class ReducerPreset:
         ``ω h/2 = 0.590``, whose frequency moves 10 % with the mesh stiffness: measured at
         24.4 µs on a healthy unit at rated load, the sun-planet force 0.85 % off below 4.1 kHz
         with 0.6, 0.07 % with 0.55). Away from the nominal pin stiffness the disc modes are kept
-        right by :func:`rvfault.dynamics.contact_solver.disc_mass_table`.
+        right by :func:`rvfault.dynamics.contact.solver.disc_mass_table`.
     """
 
     name: str
@@ -186,7 +186,11 @@ class ReducerPreset:
     rated_input_speed_rpm: float
     catalogue: CatalogueFigures | None = None
     stage: CycloidStageDesign | None = None
-    period_correction: float = 0.3
+
+    @property
+    def period_correction(self) -> float:
+        """The stage's period-correction limit (0.3 where the preset has no stage)."""
+        return 0.3 if self.stage is None else float(self.stage.period_correction)
 
 
 # -- rv81 ------------------------------------------------------------------------------------
@@ -277,7 +281,7 @@ def rv81_inertias() -> Inertias:
 
     * disc rotation: plate of radius R_p - r_rp with the centre bore, 3 crank bores and 3 pillar
       holes on the crank circle (parallel-axis theorem for the holes); disc revolution (orbit):
-      ``m e²`` (choice (b) of :mod:`rvfault.dynamics.parameters`);
+      ``m e²`` (choice (b) of :mod:`rvfault.dynamics.parts.parameters`);
     * carrier: flange + end plate, each with the bore and 3 bearing seats, plus 3 pillars at the
       crank circle;
     * planet: gear disc of the pitch radius with its spline bore; sun: solid pitch-radius disc;
@@ -367,7 +371,7 @@ def rv81_carrier_path_stiffness(target_rigidity_nm_per_arcmin: float = 108.0) ->
     with the needle bearing (``arm_bearing``): ``N a² (1/k_arm + 1/k_cb)⁻¹`` per disc.
 
     This function finds the ``k_cb`` at which the static rigidity of the linear torsional model
-    (:func:`~rvfault.dynamics.model.system_matrices`, input held by the motor, a torque on the
+    (:func:`~rvfault.dynamics.assembly.matrices.system_matrices`, input held by the motor, a torque on the
     carrier, every other rv81 value as derived) equals the target: a bracketed root of a monotone
     function. At the solution the crank path is the dominant compliance: its series
     compliance ``1/(2 N a² k_series)`` alone is about ``1/K``, the pins' ``1/(2 k_cp)`` 2 % of it.
@@ -415,8 +419,8 @@ def linear_rigidity_nm_per_arcmin(design: ReducerDesign) -> float:
     """
     import numpy as np
 
-    from .model import system_matrices
-    from .parameters import OperatingPoint
+    from .assembly.matrices import system_matrices
+    from .parts.parameters import OperatingPoint
 
     m = system_matrices(design, OperatingPoint(input_speed=100.0, input_torque=0.0))
     force = np.zeros(m.n_dof)
@@ -431,7 +435,7 @@ _RV81_MESH = 20.0e9 * 10e-3
 
 def _rv81_design(carrier_bearing: float) -> ReducerDesign:
     """The rv81 design with a given crank-path stiffness [N/m] (everything else derived)."""
-    from .cycloid_stiffness import cycloid_pin_stiffness
+    from .stiffness.cycloid import cycloid_pin_stiffness
 
     g = rv81_geometry()
     d = RV81_DIMENSIONS
@@ -459,7 +463,7 @@ def _make_rv81() -> ReducerPreset:
     g = design.geometry
     stage = cycloid_stage_example(design, rated_output_torque=RV81_RATED_OUTPUT_TORQUE,
                                   support_stiffness=RV81_SUPPORT_STIFFNESS,
-                                  E=STEEL["E"], nu=STEEL["nu"])
+                                  E=STEEL["E"], nu=STEEL["nu"]).replace(period_correction=0.57)
     catalogue = CatalogueFigures(
         rated_output_torque=RV81_RATED_OUTPUT_TORQUE, rigidity_range=RV81_RIGIDITY_RANGE,
         lost_motion_max=RV81_LOST_MOTION_MAX, lost_motion_torque_fraction=0.03,
@@ -471,7 +475,7 @@ def _make_rv81() -> ReducerPreset:
                     "RV-40E size class",
         rated_input_torque=RV81_RATED_OUTPUT_TORQUE / g.ratio,
         rated_input_speed_rpm=RV81_RATED_OUTPUT_RPM * g.ratio,
-        catalogue=catalogue, stage=stage, period_correction=0.57)
+        catalogue=catalogue, stage=stage)
 
 
 def _make_paper() -> ReducerPreset:
@@ -528,7 +532,7 @@ def preset_of(design: ReducerDesign, stage: CycloidStageDesign | None = None):
 
 
 def get_stage(name: str) -> CycloidStageDesign:
-    """The cycloid stage design of the preset ``name`` (for :func:`~rvfault.dynamics.contact_model.contact_system`).
+    """The cycloid stage design of the preset ``name`` (for :func:`~rvfault.dynamics.contact.model.contact_system`).
 
     Examples
     --------

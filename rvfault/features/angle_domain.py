@@ -5,7 +5,7 @@ in seconds or in revolutions at *the* speed) and its bands in Hz do not apply. H
 
 * **Windows per segment.** Each run's profile (the scenario in the manifest, the run's
   ``profile`` and ``profile_time_s`` columns) is cut into its phases
-  (:func:`rvfault.dynamics.profiles.segment_table`: cruise, accelerate, decelerate, oscillate;
+  (:func:`rvfault.dynamics.drive.profiles.segment_table`: cruise, accelerate, decelerate, oscillate;
   dwells are skipped: nothing turns). Windows of a fixed length lie wholly inside one phase;
   the table's ``condition`` column records ``<profile>/<phase>`` and ``window`` counts the
   windows of the run in time order.
@@ -69,7 +69,7 @@ MIN_OUTPUT_REVS = 2
 
 
 def _crank_order(geometry) -> int:
-    from ..dynamics.kinematics import kinematics
+    from ..dynamics.parts.kinematics import kinematics
 
     k = kinematics(geometry, 1.0)
     return int(round(k.crank_relative_hz / k.output_hz))
@@ -175,7 +175,7 @@ def profile_windows(motion, profile_time_s: float, fs: float, n_samples: int,
                     window_n: int) -> list:
     """``(start sample, phase, segment, cycle)`` of each window of a record lying wholly inside
     one non-dwell phase of the profile (windows do not overlap; time order)."""
-    from ..dynamics.profiles import segment_table
+    from ..dynamics.drive.profiles import segment_table
 
     tab = segment_table(motion.profile)
     out = []
@@ -280,7 +280,7 @@ def figure_profile_run(path, run_id: int, acc_channel: str = "acc_housing_1"):
 
     from ..datasets.reader import load
     from ..datasets.scenario import parse_scenario
-    from ..dynamics.profiles import segment_table
+    from ..dynamics.drive.profiles import segment_table
     from ..plots import plot_signal
     from ..units import rad_to_arcmin
 
@@ -317,9 +317,9 @@ def figure_profile_run(path, run_id: int, acc_channel: str = "acc_housing_1"):
 
 def constant_speed_profiles(manifest: dict) -> list:
     """Names of the profiles of a profile dataset's scenario that hold one constant speed
-    (every segment :class:`~rvfault.dynamics.profiles.Constant` at the same speed)."""
+    (every segment :class:`~rvfault.dynamics.drive.profiles.Constant` at the same speed)."""
     from ..datasets.scenario import parse_scenario
-    from ..dynamics.profiles import Constant
+    from ..dynamics.drive.profiles import Constant
 
     out = []
     for m in parse_scenario(manifest["scenario_text"]).profiles:

@@ -8,7 +8,7 @@ one row per window. The first columns are :data:`META_COLUMNS` (their kinds in
 grammar and the validation from this module only: :func:`format_feature` builds a name,
 :func:`parse_feature` is the one parser, :func:`validate_table` the one check of a table.
 
-Class names are those of the fault catalogue (:data:`rvfault.rig.faults.FAULT_CLASSES`);
+Class names are those of the fault catalogue (:data:`rvfault.dynamics.defects.fault_classes.FAULT_CLASSES`);
 :data:`CLASS_ORDER` is their report order.
 
 Examples
@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import DatasetError, ParameterError
-from ..rig.faults import FAULT_CLASSES
+from ..dynamics.defects.fault_classes import FAULT_CLASSES
 
 __all__ = ["META_COLUMNS", "META_KINDS", "RUN_CONSTANT", "FEATURE_SETS", "ORDER_SETS", "SEPARATOR",
            "CLASS_ORDER", "HEALTHY", "FeatureName", "format_feature", "parse_feature",

@@ -136,7 +136,7 @@ def gear_mesh_orders(geometry) -> tuple:
 
     Examples
     --------
-    >>> from rvfault.dynamics.parameters import Geometry
+    >>> from rvfault.dynamics.parts.parameters import Geometry
     >>> gear_mesh_orders(Geometry())
     (1560, 2520)
     """

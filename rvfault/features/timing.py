@@ -71,8 +71,8 @@ def benchmark_features(n_runs=4, seconds=10.0, fs=10240.0, window_seconds=1.0, h
     >>> r.n_windows, r.mb_per_s > 0
     (2, True)
     """
-    from ..dynamics.parameters import Geometry
-    from ..dynamics.kinematics import kinematics
+    from ..dynamics.parts.parameters import Geometry
+    from ..dynamics.parts.kinematics import kinematics
 
     omega = 1515 * 2 * math.pi / 60
     k = kinematics(Geometry(), omega)

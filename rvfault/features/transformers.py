@@ -222,7 +222,7 @@ class SidebandFeatures(TransformerMixin, BaseEstimator):
     ----------
     fs : float
         Sampling rate [Hz] (required).
-    geometry : rvfault.dynamics.parameters.Geometry, optional
+    geometry : rvfault.dynamics.parts.parameters.Geometry, optional
         Reducer geometry; default ``Geometry()``. Ignored when ``bands`` is given.
     input_speed : float, optional
         Input speed [rad/s]; required unless ``bands`` is given.
@@ -298,7 +298,7 @@ class SidebandFeatures(TransformerMixin, BaseEstimator):
             if self.input_speed is None:
                 raise ParameterError("input_speed", "needed to compute the bands",
                                      "pass input_speed [rad/s] or precomputed bands")
-            from ..dynamics.parameters import Geometry
+            from ..dynamics.parts.parameters import Geometry
 
             geometry = Geometry() if self.geometry is None else self.geometry
             mods = tuple(MODULATORS) if self.modulators is None else tuple(self.modulators)

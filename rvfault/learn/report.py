@@ -47,7 +47,7 @@ def _fmt(s, digits=3):
 def kind_recall(confusion: dict) -> dict:
     """Recall by kind of fault from a pooled confusion matrix (``labels``, ``matrix``).
 
-    Kinds (:func:`rvfault.rig.faults.fault_kind` of a label's classes): ``healthy``,
+    Kinds (:func:`rvfault.dynamics.defects.fault_classes.fault_kind` of a label's classes): ``healthy``,
     ``distributed`` (manufacturing errors), ``local`` (local damages), ``mixed``. For each kind
     present: ``exact``, the fraction of its windows given their own label; ``kind``, the
     fraction given a label of the same kind (a local fault called another local fault counts,
@@ -59,7 +59,7 @@ def kind_recall(confusion: dict) -> dict:
     ...              "matrix": [[4, 0, 0, 0], [1, 3, 0, 0], [0, 1, 2, 1], [0, 0, 2, 2]]})["local"]
     {'exact': 0.5, 'kind': 0.875, 'windows': 8}
     """
-    from ..rig.faults import fault_kind
+    from ..dynamics.defects.fault_classes import fault_kind
 
     labels = list(confusion["labels"])
     cm = np.asarray(confusion["matrix"], dtype=float)

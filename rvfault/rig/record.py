@@ -8,14 +8,14 @@ peak memory it needs, for the generator's estimate before any work starts.
 
 Two models (``model=``):
 
-* ``"paper-linear"`` (the paper's linear equivalent model, :mod:`rvfault.dynamics.solver`): the
+* ``"paper-linear"`` (the paper's linear equivalent model, :mod:`rvfault.dynamics.linear.solver`): the
   solver starts in the periodic steady state of the mean load; the record starts after
-  :func:`rvfault.dynamics.stability.startup_time` (the error-response transient decays to 1e-3)
+  :func:`rvfault.dynamics.linear.stability.startup_time` (the error-response transient decays to 1e-3)
   plus :data:`SENSOR_SETTLE_S` for the housing modes and the anti-aliasing filter. Its grid is
   N × the sun-planet mesh frequency, resampled to fs by the sensors.
 * ``"contact"`` (the pin-resolved one-sided contact,
-  :func:`rvfault.dynamics.contact_solver.simulate_contact`): the unit errors are
-  :class:`rvfault.dynamics.unit_errors.UnitErrors`. The solver's output grid is
+  :func:`rvfault.dynamics.contact.solver.simulate_contact`): the unit errors are
+  :class:`rvfault.dynamics.defects.unit_errors.UnitErrors`. The solver's output grid is
   :data:`CONTACT_GRID_FACTOR` × fs (the sensors' anti-aliasing filter runs on it, then a plain
   2:1 decimation), with Newmark steps of at most :data:`CONTACT_MAX_STEP_S`. It starts from the
   quasi-static state at Θ_in(0): what is left is the dynamic part of the response, whose
@@ -27,21 +27,21 @@ Two models (``model=``):
   (:func:`rvfault.rig.sensors.required_groups` with ``contact=True``).
 
 Operating profiles (``motion=``, issue 12; contact model only): the runs of a batch share one
-:class:`rvfault.dynamics.drive.JointMotion`. The drive's speed loop is integrated first on the
-rigid model (:func:`rvfault.dynamics.drive.simulate_drive`; its bandwidth lies far below the
+:class:`rvfault.dynamics.drive.joint.JointMotion`. The drive's speed loop is integrated first on the
+rigid model (:func:`rvfault.dynamics.drive.joint.simulate_drive`; its bandwidth lies far below the
 elastic modes, so the deviations do not feed back), the profile starting at the end of the
 start-up time computed for the load at the profile's start; the contact model then runs with
 the drive's Θ_in(t), Θ̈_in(t) and load history, and the sensors follow the drive's motion.
 
 Examples
 --------
->>> from rvfault.dynamics.parameters import reducer_example, OperatingPoint
->>> from rvfault.rig.faults import draw_unit
+>>> from rvfault.dynamics.parts.parameters import reducer_example, OperatingPoint
+>>> from rvfault.dynamics.defects.fault_classes import draw_equivalent_errors
 >>> from rvfault.rig.sensors import SensorSetup
 >>> import numpy as np
 >>> design = reducer_example()
 >>> ops = [OperatingPoint(158.65, 10.0)]
->>> errs = [draw_unit(np.random.default_rng(0))]
+>>> errs = [draw_equivalent_errors(np.random.default_rng(0))]
 >>> rec = record_batch(design, ops, errs, SensorSetup(fs=8192.0), ["transmission_error"], 0.05)
 >>> rec.signals["transmission_error"].shape, rec.fs
 ((1, 410), 8192.0)
@@ -117,7 +117,7 @@ def sensor_dofs(n_discs: int) -> tuple:
 
 def record_timing(matrices, duration: float, fs: float) -> tuple:
     """``(t_start [s], n_samples, simulated time [s])`` of a record of ``duration`` at ``fs``."""
-    from ..dynamics.stability import startup_time
+    from ..dynamics.linear.stability import startup_time
 
     t_start = startup_time(matrices) + SENSOR_SETTLE_S
     n_samples = int(round(duration * fs))
@@ -129,18 +129,18 @@ def contact_startup_time(system, input_torque: float, decay: float = 1e-3) -> fl
 
     ``ln(1/decay) / min(ζω)`` over the modes of the system linearised about the mean load
     ``input_torque`` [N·m]: the linear elements plus each disc's pins at their mean tangent
-    stiffness (:func:`rvfault.dynamics.contact_model.stage_stiffness`).
+    stiffness (:func:`rvfault.dynamics.contact.model.stage_stiffness`).
 
     Examples
     --------
     >>> from rvfault.dynamics.presets import get_preset
-    >>> from rvfault.dynamics.contact_model import contact_system
+    >>> from rvfault.dynamics.contact.model import contact_system
     >>> p = get_preset("rv81")
     >>> t = contact_startup_time(contact_system(p.design, p.stage), p.rated_input_torque)
     >>> 0.02 < t < 0.06
     True
     """
-    from ..dynamics.contact_model import stage_stiffness
+    from ..dynamics.contact.model import stage_stiffness
 
     k = stage_stiffness(system, float(input_torque))
     B = np.asarray(system.disc_vectors, dtype=float)
@@ -208,23 +208,23 @@ def record_batch(design, operating_points, unit_errors, setup, channels, duratio
         paper-linear model, UnitErrors for the contact model.
     stage : CycloidStageDesign, optional
         Contact model: the cycloid stage (default
-        :func:`rvfault.dynamics.cycloid_contact.cycloid_stage_example` of the design; give the
+        :func:`rvfault.dynamics.contact.cycloid.cycloid_stage_example` of the design; give the
         preset's ``stage``).
     max_step : float, optional
         Contact model: the largest Newmark step [s] (default :data:`CONTACT_MAX_STEP_S`; the
         scenario key ``record.solver_max_step_us``).
     motion : JointMotion, optional
-        Contact model: run the joint along a profile (:mod:`rvfault.dynamics.drive`) instead
+        Contact model: run the joint along a profile (:mod:`rvfault.dynamics.drive.joint`) instead
         of at constant speed: the drive's speed loop gives Θ_in(t), Θ̈_in(t) and the load
         history; every run of the batch shares them, and the runs' ``input_torque`` (all
         equal) is only the reference the load history is scaled by. The record starts with the
         profile, after the start-up at the profile's start state.
-    arena : rvfault.dynamics.workspace.OutputArena, optional
+    arena : rvfault.dynamics.contact.workspace.OutputArena, optional
         Contact model: memory for the solver's output blocks, reused batch after batch.
     liftoff_substeps : int, optional
         Contact model: runs in which a disc lifts off are integrated again with this many
         steps per solver-grid sample (scenario key ``record.liftoff_substeps``; see
-        :func:`rvfault.dynamics.contact_solver.simulate_contact`).
+        :func:`rvfault.dynamics.contact.solver.simulate_contact`).
 
     Returns
     -------
@@ -235,8 +235,8 @@ def record_batch(design, operating_points, unit_errors, setup, channels, duratio
     SolverError
         The batch diverged.
     """
-    from ..dynamics.kinematics import kinematics
-    from ..dynamics.solver import make_problem, simulate_problem
+    from ..dynamics.parts.kinematics import kinematics
+    from ..dynamics.linear.solver import make_problem, simulate_problem
     from .sensors import measure, required_groups
 
     ops = list(operating_points)
@@ -277,9 +277,9 @@ def record_batch(design, operating_points, unit_errors, setup, channels, duratio
 
 def _record_contact(design, stage, ops, errors, setup, channels, duration, rngs,
                     max_step=None, arena=None, liftoff_substeps=None) -> Recording:
-    from ..dynamics.contact_model import contact_system
-    from ..dynamics.contact_solver import simulate_contact
-    from ..dynamics.kinematics import kinematics
+    from ..dynamics.contact.model import contact_system
+    from ..dynamics.contact.solver import simulate_contact
+    from ..dynamics.parts.kinematics import kinematics
     from .sensors import measure
 
     system = contact_system(design, stage)
@@ -308,7 +308,7 @@ def _record_contact(design, stage, ops, errors, setup, channels, duration, rngs,
 
 def profile_start_torque(design, motion) -> float:
     """The joint load at the profile's start, at the input [N·m] (the quasi-static start)."""
-    from ..dynamics.profiles import evaluate
+    from ..dynamics.drive.profiles import evaluate
 
     k = evaluate(motion.profile, [0.0])
     load = motion.load
@@ -318,10 +318,10 @@ def profile_start_torque(design, motion) -> float:
 
 def _record_profile(design, stage, ops, errors, setup, channels, duration, rngs, max_step,
                     motion, arena=None, liftoff_substeps=None) -> Recording:
-    from ..dynamics.contact_model import contact_system
-    from ..dynamics.contact_solver import simulate_contact
-    from ..dynamics.drive import reducer_inertia, simulate_drive
-    from ..dynamics.kinematics import kinematics
+    from ..dynamics.contact.model import contact_system
+    from ..dynamics.contact.solver import simulate_contact
+    from ..dynamics.drive.joint import reducer_inertia, simulate_drive
+    from ..dynamics.parts.kinematics import kinematics
     from .sensors import measure
 
     system = contact_system(design, stage)
@@ -367,7 +367,7 @@ def contact_batch_memory(design, stage, input_torque: float, n_runs: int, durati
     working arrays (40 float64 arrays of the grid length, rvfault/rig/sensors notes) and the
     records.
     """
-    from ..dynamics.contact_model import contact_system
+    from ..dynamics.contact.model import contact_system
 
     system = contact_system(design, stage)
     _, n_samples, sim, grid, _ = contact_timing(system, input_torque, duration, fs)
@@ -401,9 +401,9 @@ def batch_memory(design, input_speed: float, n_runs: int, duration: float, fs: f
     dict
         ``peak_bytes``, ``largest_array_bytes``, ``solver_fs_hz``, ``n_solver_samples``.
     """
-    from ..dynamics.propagator import augmented_system
-    from ..dynamics.solver import grid_steps, output_matrices, speed_matrices
-    from ..dynamics.transmission_error import error_angular_frequencies
+    from ..dynamics.linear.propagator import augmented_system
+    from ..dynamics.linear.solver import grid_steps, output_matrices, speed_matrices
+    from ..dynamics.defects.error_sources import error_angular_frequencies
     from .sensors import required_groups
 
     m = speed_matrices(design, float(input_speed))

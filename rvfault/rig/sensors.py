@@ -18,10 +18,10 @@ keyphase_output     V       TTL pulse once per output revolution
 keyphase_input      V       TTL pulse once per input revolution
 input_speed_command rad/s   the speed the drive was commanded (profile runs; else ω_in)
 motor_current       A       the drive's q-axis current: torque / k_t plus the PMSM ripple
-                            of :func:`rvfault.dynamics.drive.motor_current`
+                            of :func:`rvfault.dynamics.drive.joint.motor_current`
 ==================  ======  ============================================================
 
-Under an operating profile (``motion=``, a :class:`rvfault.dynamics.drive.DriveResponse`) the
+Under an operating profile (``motion=``, a :class:`rvfault.dynamics.drive.joint.DriveResponse`) the
 rigid motion is the drive's Θ_in(t) instead of ``ω t``: input and output speeds, the encoder
 angle, the keyphases and the carrier angle of the housing path follow it. The two channels
 ``input_speed_command`` and ``motor_current`` are not in a scenario's default channel list
@@ -37,11 +37,11 @@ acquires its output like every other analog channel.
 Output encoder
 --------------
 A single-readhead ring encoder whose scale is mounted ``e`` off the output axis reads the angle
-off by ``(e/R) sin(θ_out + φ)`` (:func:`rvfault.dynamics.calibration.encoder_reading_error`):
+off by ``(e/R) sin(θ_out + φ)`` (:func:`rvfault.dynamics.checks.calibration.encoder_reading_error`):
 an order-1 line in the output angle and the TE, the same for every unit on the rig. The default
 ``output_encoder_eccentricity`` (15.0 µm on a 50 mm scale) is that of the measuring rig whose
 healthy-TE figures rvfault is calibrated against
-(:data:`rvfault.dynamics.calibration.RIG_ENCODER_ECCENTRICITY_RATIO`): its order-1 line is
+(:data:`rvfault.dynamics.checks.calibration.RIG_ENCODER_ECCENTRICITY_RATIO`): its order-1 line is
 97 % of the measured TE's variance and is not a reducer property. Set it to 0 for an ideal
 encoder (the TE channel is then the carrier deviation alone).
 
@@ -73,7 +73,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..dynamics.calibration import (RIG_ENCODER_ECCENTRICITY_RATIO, RIG_ENCODER_RADIUS,
+from ..dynamics.checks.calibration import (RIG_ENCODER_ECCENTRICITY_RATIO, RIG_ENCODER_RADIUS,
                                     encoder_reading_error)
 from ..errors import ParameterError
 from .transfer_path import (_rigid_angle, housing_acceleration, housing_forces,
@@ -266,7 +266,7 @@ def required_groups(channels, contact: bool = False) -> tuple:
     ----------
     channels : sequence of str
     contact : bool
-        False: groups of :data:`rvfault.dynamics.solver.CHANNEL_GROUPS` (paper-linear solver;
+        False: groups of :data:`rvfault.dynamics.linear.solver.CHANNEL_GROUPS` (paper-linear solver;
         the accelerometers use the disc moments and angles). True: a pin-resolved contact
         result, whose accelerometers read :data:`CONTACT_GROUPS` instead.
 
@@ -325,7 +325,7 @@ def measure(res, kin, geometry, setup: SensorSetup, channels, t_start: float, n_
     rngs : sequence of numpy.random.Generator, optional
         One per run, for the noise (required when ``setup.snr_db`` is not None).
     motion : DriveResponse, optional
-        The rigid motion of a profile run (:mod:`rvfault.dynamics.drive`); default constant
+        The rigid motion of a profile run (:mod:`rvfault.dynamics.drive.joint`); default constant
         speed ``kin.input_speed``.
 
     Returns
@@ -402,7 +402,7 @@ def _measure_run(res, r, kin, geometry, setup, channels, aa, up, down, sl, t_s, 
     if "motor_torque" in channels or "motor_current" in channels:
         sampled["motor_torque"] = acquire(np.asarray(res.motor_torque[r, 0], dtype=float))
     if "motor_current" in channels:
-        from ..dynamics.drive import Motor, motor_current
+        from ..dynamics.drive.joint import Motor, motor_current
 
         sampled["motor_current"] = (
             motion.current(sampled["motor_torque"], t_s) if motion is not None else

@@ -11,7 +11,7 @@ The physics (which forces act, how they vary with the load, the errors and the c
 state) lives in the equations of motion; this module only models the structural path from
 those forces to an accelerometer's seat on the housing. Housing frame: x through pin
 0, pin i at the fixed angle ``γ_i = 2πi/z_p``, angles positive in the output sense (the frames
-of :mod:`rvfault.dynamics.unit_errors`). A sensor sits at angle α on the housing's outer
+of :mod:`rvfault.dynamics.defects.unit_errors`). A sensor sits at angle α on the housing's outer
 surface. Three kinds of force reach the housing [N]:
 
 (a) **Pin contact forces.** Pin i is pressed into its housing groove by the normal force
@@ -63,11 +63,11 @@ pre-warped (so the discrete response equals the analog one exactly at ω_i). At 
 
 Paper-linear results: the rigid-pattern approximation
 -----------------------------------------------------
-The paper's linear model (:mod:`rvfault.dynamics.solver`) has one torsional spring per disc and
+The paper's linear model (:mod:`rvfault.dynamics.linear.solver`) has one torsional spring per disc and
 no pins: it gives the disc moment M_k(t) and the orbit coordinate, not F_ki. For its results
 the pin forces are taken as the **ideal loaded-pin distribution of a healthy disc** (equal
 contact stiffness, no clearance, rigid disc rotation: ``F_ki = M_k l_ki / Σ_{loaded} l²``,
-:mod:`rvfault.dynamics.cycloid_stiffness`), placed at the disc's actual eccentric angle
+:mod:`rvfault.dynamics.stiffness.cycloid`), placed at the disc's actual eccentric angle
 ``β_k = -z_g ω_H t + θ_H,dev - ψ_k,dev + 2πk/n_d`` and scaled by its actual moment
 (:func:`pin_moments_from_disc_moment`). The pattern's shape does not respond to errors or
 lift-off (that needs the pin-resolved contact solver); it is linear in M_k, so the moment of
@@ -194,7 +194,7 @@ def _pattern_direct(geometry, beta, max_order):
     ``Z_m = Σ_i a_i e^{imγ_i} = e^{imβ} G_m``, ``R = Σ_i a_i (ĉ_i - K1 ê)/S_i = e^{iβ} H``
     with ``a_i = l_i⁺ / Σ (l⁺)²`` the force per N·m of disc moment.
     """
-    from ..dynamics.cycloid_stiffness import force_arms
+    from ..dynamics.stiffness.cycloid import force_arms
 
     g = geometry
     beta = np.asarray(beta, dtype=float)[..., None]
@@ -285,7 +285,7 @@ def _flat_inputs(moment, eccentric_angle):
 
 
 def _check_geometry(geometry):
-    from ..dynamics.parameters import Geometry
+    from ..dynamics.parts.parameters import Geometry
 
     if not isinstance(geometry, Geometry):
         raise ParameterError("geometry", f"must be a Geometry, got {type(geometry).__name__}",
@@ -299,7 +299,7 @@ def pin_moments_from_disc_moment(geometry, moment, eccentric_angle,
     ``[C_m, S_m] = Σ_i F_i [cos mγ_i, sin mγ_i]`` (housing frame) with the ideal loaded-pin
     distribution of the healthy disc ``F_i = M l_i⁺ / Σ (l⁺)²``, l_i the force arm of pin i at
     the pin angle ``β - γ_i`` from the eccentric
-    (:func:`rvfault.dynamics.cycloid_stiffness.force_arms`; pins of positive arm drive the
+    (:func:`rvfault.dynamics.stiffness.cycloid.force_arms`; pins of positive arm drive the
     output), scaled by the actual moment M (linear, so M < 0 gives tensile forces: the
     paper-linear model's two-sided contact).
 
@@ -320,7 +320,7 @@ def pin_moments_from_disc_moment(geometry, moment, eccentric_angle,
 
     Examples
     --------
-    >>> from rvfault.dynamics.parameters import Geometry
+    >>> from rvfault.dynamics.parts.parameters import Geometry
     >>> g = Geometry()
     >>> z = pin_moments_from_disc_moment(g, [600.0], [0.0])
     >>> z.shape, round(float(z[0, 0, 0]), 1)   # Σ F_i at 600 N·m (= cycloid_pin_stiffness)
@@ -348,7 +348,7 @@ def pin_resultant_from_disc_moment(geometry, moment, eccentric_angle) -> np.ndar
 
     Examples
     --------
-    >>> from rvfault.dynamics.parameters import Geometry
+    >>> from rvfault.dynamics.parts.parameters import Geometry
     >>> r = pin_resultant_from_disc_moment(Geometry(), [600.0], [0.0])
     >>> round(float(np.hypot(*r[:, 0])), 0)
     10762.0
@@ -365,7 +365,7 @@ def eccentric_angles(kin, geometry, t, transmission_error, orbit_deviation) -> n
     ``β_k = -z_g ω_H t + θ_H,dev - ψ_k,dev + 2πk/n_d``: the absolute orbit angle is the
     carrier angle minus the crank's rotation relative to the carrier (rigid: ``z_p ω_H t``);
     ψ_k,dev is the deviation of the ``disc{k}_revolution`` coordinate of
-    :mod:`rvfault.dynamics.model`.
+    :mod:`rvfault.dynamics.assembly.matrices`.
 
     Parameters
     ----------

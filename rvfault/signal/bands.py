@@ -1,8 +1,8 @@
 """Characteristic frequency bands of an RV reducer and their spectral metrics.
 
-From a :class:`rvfault.dynamics.parameters.Geometry` and an input speed,
+From a :class:`rvfault.dynamics.parts.parameters.Geometry` and an input speed,
 :func:`characteristic_bands` builds the named bands a diagnostician reads (the frequencies come
-from :func:`rvfault.dynamics.kinematics.kinematics`):
+from :func:`rvfault.dynamics.parts.kinematics.kinematics`):
 
 ========================  ==============================================================
 family                    bands (names)
@@ -64,7 +64,7 @@ __all__ = [
 ]
 
 #: Modulating frequencies: band-name token -> field of
-#: :class:`rvfault.dynamics.kinematics.Kinematics`.
+#: :class:`rvfault.dynamics.parts.kinematics.Kinematics`.
 MODULATORS = {
     "output": "output_hz",
     "planet_pass": "planet_passing_hz",
@@ -175,7 +175,7 @@ def characteristic_bands(geometry, input_speed, n_harmonics=3, n_sidebands=2,
 
     Parameters
     ----------
-    geometry : rvfault.dynamics.parameters.Geometry
+    geometry : rvfault.dynamics.parts.parameters.Geometry
     input_speed : float
         Input (motor) speed [rad/s].
     n_harmonics : int, optional
@@ -201,13 +201,13 @@ def characteristic_bands(geometry, input_speed, n_harmonics=3, n_sidebands=2,
     Examples
     --------
     >>> import math
-    >>> from rvfault.dynamics.parameters import Geometry
+    >>> from rvfault.dynamics.parts.parameters import Geometry
     >>> bands = characteristic_bands(Geometry(), 1515 * 2 * math.pi / 60)
     >>> b = {x.name: x for x in bands}
     >>> round(b["cycloid_mesh_h1"].centre_hz, 1), round(b["cycloid_mesh_h1_crank_-2"].centre_hz, 2)
     (325.5, 308.84)
     """
-    from ..dynamics.kinematics import kinematics
+    from ..dynamics.parts.kinematics import kinematics
 
     k = kinematics(geometry, input_speed)
     unknown = set(modulators) - set(MODULATORS)

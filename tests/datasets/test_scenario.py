@@ -120,7 +120,7 @@ def test_the_contact_solver_step_is_a_scenario_key():
     # at fs = 12800 Hz the contact grid is 25600 Hz, so 12.5 µs needs ceil(3.125) = 4 steps
     # per grid sample and the default 25 µs ceil(1.5625) = 2
     from rvfault.datasets.batch import RecordSettings
-    from rvfault.dynamics.contact_model import contact_system
+    from rvfault.dynamics.contact.model import contact_system
     from rvfault.dynamics.presets import get_preset
     from rvfault.rig.record import contact_timing
 

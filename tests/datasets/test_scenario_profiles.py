@@ -38,7 +38,7 @@ def test_robot_cycle_has_reversals_gravity_and_a_constant_speed_reference():
     names = [m.name for m in s.profiles]
     assert names == ["cruise", "pick_place", "wave"]
     assert all(m.load.mass > 0 and m.load.arm > 0 for m in s.profiles)     # gravity load
-    from rvfault.dynamics.profiles import evaluate, pieces
+    from rvfault.dynamics.drive.profiles import evaluate, pieces
 
     for m in s.profiles[1:]:                          # both duty cycles reverse direction
         P = pieces(m.profile)

@@ -50,7 +50,7 @@ def test_readme_states_the_schema_version_and_manifest_keys():
 
 
 def test_written_files_follow_the_schema(tiny_dataset):
-    from rvfault.dynamics.transmission_error import ERROR_SOURCES
+    from rvfault.dynamics.defects.error_sources import ERROR_SOURCES
 
     m = json.loads((tiny_dataset / schema.MANIFEST_FILE).read_text())
     assert tuple(sorted(m)) == tuple(sorted(schema.MANIFEST_KEYS))

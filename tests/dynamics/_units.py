@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from rvfault.dynamics.unit_errors import UnitErrors
+from rvfault.dynamics.defects.unit_errors import UnitErrors
 
 #: Part errors in metres (lobe_pitch, in radians, is scaled by a 60 mm lever).
 LENGTH_FIELDS = ("pin_radial", "pin_tangential", "pin_radius", "lobe_profile", "disc_runout",

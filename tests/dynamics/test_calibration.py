@@ -9,11 +9,11 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.calibration import (MEASURED, compare_with_measurement, order_amplitudes,
+from rvfault.dynamics.checks.calibration import (MEASURED, compare_with_measurement, order_amplitudes,
                                           te_over_revolution, healthy_te_statistics)
-from rvfault.dynamics.contact_model import contact_system
+from rvfault.dynamics.contact.model import contact_system
 from rvfault.dynamics.presets import get_preset
-from rvfault.dynamics.tolerances import TolerancePreset, draw_unit
+from rvfault.dynamics.defects.tolerances import TolerancePreset, draw_part_errors
 
 PRESET = get_preset("rv81")
 SYSTEM = contact_system(PRESET.design, PRESET.stage)
@@ -22,7 +22,7 @@ LIGHT = 0.05 * PRESET.rated_input_torque
 
 
 def _te(preset, seed=0, n=256):
-    unit = draw_unit(np.random.default_rng(seed), preset, G)
+    unit = draw_part_errors(np.random.default_rng(seed), preset, G)
     return te_over_revolution(SYSTEM, unit, LIGHT, n)[1]
 
 
@@ -51,7 +51,7 @@ def test_pin_errors_only_give_even_multiples_of_z_g():
 
 def test_lobe_errors_of_one_disc_give_z_p():
     only_disc0 = TolerancePreset("l", "lobes", lobe_cumulative_pp=10e-6)
-    unit = draw_unit(np.random.default_rng(3), only_disc0, G)
+    unit = draw_part_errors(np.random.default_rng(3), only_disc0, G)
     unit = unit.replace(lobe_pitch=unit.lobe_pitch * np.array([[1.0], [0.0]]))
     a = order_amplitudes(te_over_revolution(SYSTEM, unit, LIGHT, 256)[1], (39, 40, 78))
     assert a[40] > 10 * max(a[39], a[78])
@@ -96,10 +96,10 @@ def test_the_spectrum_is_made_of_the_geometric_order_families():
 def test_quasi_static_te_equals_the_dynamic_te_at_the_measured_speed():
     # issue 10: the fault response is quasi-static; here the dynamic contact solver at the
     # measured 1500 rpm over one output revolution against the static sweep, same unit
-    from rvfault.dynamics.calibration import te_summary
-    from rvfault.dynamics.contact_solver import simulate_contact
+    from rvfault.dynamics.checks.calibration import te_summary
+    from rvfault.dynamics.contact.solver import simulate_contact
 
-    unit = draw_unit(np.random.default_rng(0), "calibrated", G)
+    unit = draw_part_errors(np.random.default_rng(0), "calibrated", G)
     omega = 1500 * 2 * math.pi / 60
     rev = 2 * math.pi * G.ratio / omega
     r = simulate_contact(system=SYSTEM, input_torque=LIGHT, errors=[unit], duration=rev,

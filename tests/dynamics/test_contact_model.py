@@ -1,4 +1,4 @@
-"""Tests of rvfault.dynamics.contact_model: assembly, torque balance, load paths, static solver."""
+"""Tests of rvfault.dynamics.contact.model: assembly, torque balance, load paths, static solver."""
 
 import dataclasses
 import math
@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact_model import (contact_system, pack_errors, pin_terms, stage_stiffness,
+from rvfault.dynamics.contact.model import (contact_system, pack_errors, pin_terms, stage_stiffness,
                                             static_state, static_sweep, stiffness_report)
-from rvfault.dynamics.cycloid_contact import cycloid_stage_example
-from rvfault.dynamics.model import system_matrices
-from rvfault.dynamics.parameters import paper_operating_point, reducer_example
-from rvfault.dynamics.unit_errors import UnitErrors
+from rvfault.dynamics.contact.cycloid import cycloid_stage_example
+from rvfault.dynamics.assembly.matrices import system_matrices
+from rvfault.dynamics.parts.parameters import paper_operating_point, reducer_example
+from rvfault.dynamics.defects.unit_errors import UnitErrors
 from rvfault.errors import ParameterError
 
 from _units import random_unit

@@ -1,4 +1,4 @@
-"""Tests of rvfault.dynamics.contact_solver: the compiled Newmark solver and its scipy reference.
+"""Tests of rvfault.dynamics.contact.solver: the compiled Newmark solver and its scipy reference.
 
 The first test to call the solver compiles its numba kernel (about 20 s on a cold cache, once per
 machine: ``cache=True``); every test here then takes 0.1-4 s, the scipy comparison with lift-off
@@ -10,12 +10,12 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact_model import contact_system, disc_moments, pack_errors, pin_terms
-from rvfault.dynamics.contact_solver import simulate_contact
-from rvfault.dynamics.kinematics import kinematics
-from rvfault.dynamics.parameters import paper_operating_point
-from rvfault.dynamics.solver_timing import dynamic_rel_error, settled_comparison
-from rvfault.dynamics.unit_errors import UnitErrors
+from rvfault.dynamics.contact.model import contact_system, disc_moments, pack_errors, pin_terms
+from rvfault.dynamics.contact.solver import simulate_contact
+from rvfault.dynamics.parts.kinematics import kinematics
+from rvfault.dynamics.parts.parameters import paper_operating_point
+from rvfault.dynamics.checks.timing import dynamic_rel_error, settled_comparison
+from rvfault.dynamics.defects.unit_errors import UnitErrors
 from rvfault.errors import ParameterError
 
 from _units import random_unit
@@ -220,7 +220,7 @@ def test_period_correction_restores_the_resolved_modes_frequencies():
     # untouched, and the correction vanishes as h -> 0.
     import scipy.linalg
 
-    from rvfault.dynamics.contact_solver import _nominal_stage, corrected_mass
+    from rvfault.dynamics.contact.solver import _nominal_stage, corrected_mass
 
     h = 25e-6
     B = SYS.disc_vectors
@@ -260,7 +260,7 @@ def test_selected_dofs_and_lone_groups_equal_the_full_request():
 
 
 def test_output_arena_reuses_free_memory_and_never_a_kept_result():
-    from rvfault.dynamics.workspace import OutputArena
+    from rvfault.dynamics.contact.workspace import OutputArena
 
     arena = OutputArena()
     ch = ("mesh_force", "cycloid_moment", "transmission_error")
@@ -285,7 +285,7 @@ def test_output_arena_threads_never_share_memory():
     # many threads asking at once: every live set of arrays is its own memory
     import threading
 
-    from rvfault.dynamics.workspace import OutputArena
+    from rvfault.dynamics.contact.workspace import OutputArena
 
     arena = OutputArena()
     got, barrier = [], threading.Barrier(8)
@@ -310,7 +310,7 @@ def test_disc_mass_table_keeps_the_disc_modes_period_over_the_pin_stiffness():
     # where the nominal correction alone leaves them up to 7 % off at a fifth of the stiffness.
     import scipy.linalg
 
-    from rvfault.dynamics.contact_solver import (DISC_CORRECTION_MAX, DISC_CORRECTION_TOL,
+    from rvfault.dynamics.contact.solver import (DISC_CORRECTION_MAX, DISC_CORRECTION_TOL,
                                                  DISC_TABLE_RANGE, corrected_mass,
                                                  disc_mass_table)
     from rvfault.dynamics.presets import get_preset
@@ -352,14 +352,14 @@ def test_disc_mass_correction_against_the_reference_where_a_disc_comes_down_to_o
     # from 6.5 to about 3 kHz), 10 ms from a settled state against LSODA rtol 1e-9 on the grid
     # of the benchmark dataset (24.4 µs): measured 0.66 % on the sun-planet force's dynamic part
     # with the disc-mass table, 3.08 % with the nominal correction alone (its table zeroed)
-    import rvfault.dynamics.contact_solver as cs
-    from rvfault.dynamics.contact_solver import simulate_contact_reference
+    import rvfault.dynamics.contact.solver as cs
+    from rvfault.dynamics.contact.solver import simulate_contact_reference
     from rvfault.dynamics.presets import get_preset
-    from rvfault.dynamics.tolerances import draw_unit, get_tolerances
+    from rvfault.dynamics.defects.tolerances import draw_part_errors, get_tolerances
 
     p = get_preset("rv81")
     s = contact_system(p.design, p.stage)
-    unit = draw_unit(np.random.default_rng(11), get_tolerances("calibrated"), p.design.geometry,
+    unit = draw_part_errors(np.random.default_rng(11), get_tolerances("calibrated"), p.design.geometry,
                      fault="cycloid_pitch", severity=10.0)
     T, fs = 0.25 * p.rated_input_torque, 20480.0
     pre = simulate_contact(system=s, errors=unit, input_torque=T, duration=0.05, substeps=4,

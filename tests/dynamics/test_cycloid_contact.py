@@ -1,4 +1,4 @@
-"""Tests of rvfault.dynamics.cycloid_contact: exact profile geometry, clearance, phases, contact law."""
+"""Tests of rvfault.dynamics.contact.cycloid: exact profile geometry, clearance, phases, contact law."""
 
 import math
 
@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from rvfault.dynamics.cycloid_contact import (CycloidStageDesign, contact_normals,
+from rvfault.dynamics.contact.cycloid import (CycloidStageDesign, contact_normals,
                                               cycloid_stage_example, disc_mesh_phase,
                                               first_contact_rotation, force_arm, lobe_facing,
                                               pin_angles, pin_contact_forces, profile_gap,
                                               rigid_angles, textbook_clearance)
-from rvfault.dynamics.parameters import Geometry
+from rvfault.dynamics.parts.parameters import Geometry
 from rvfault.errors import ParameterError
 
 G = Geometry()

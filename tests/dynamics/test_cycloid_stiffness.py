@@ -1,14 +1,14 @@
-"""Tests of rvfault.dynamics.cycloid_stiffness: arms, curvature, load distribution, k_cp."""
+"""Tests of rvfault.dynamics.stiffness.cycloid: arms, curvature, load distribution, k_cp."""
 
 import math
 
 import numpy as np
 import pytest
 
-from rvfault.dynamics.cycloid_stiffness import (cycloid_pin_stiffness, force_arms,
+from rvfault.dynamics.stiffness.cycloid import (cycloid_pin_stiffness, force_arms,
                                                 line_contact_stiffness, profile_curvature_radius)
 from rvfault.errors import ParameterError
-from rvfault.dynamics.parameters import Geometry
+from rvfault.dynamics.parts.parameters import Geometry
 
 
 def test_torque_balance_is_exact():

@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact_model import contact_system, stage_stiffness
-from rvfault.dynamics.drive import (GRAVITY, JointLoad, Motor, motor_current, reducer_inertia,
+from rvfault.dynamics.contact.model import contact_system, stage_stiffness
+from rvfault.dynamics.drive.joint import (GRAVITY, JointLoad, Motor, motor_current, reducer_inertia,
                                     simulate_drive)
 from rvfault.dynamics.presets import get_preset
-from rvfault.dynamics.profiles import Constant, SCurve, Sequence, Dwell, Sine
+from rvfault.dynamics.drive.profiles import Constant, SCurve, Sequence, Dwell, Sine
 from rvfault.errors import ParameterError
 
 P = get_preset("rv81")
@@ -105,7 +105,7 @@ def test_contact_model_carries_the_drive_torque():
     # balance the loop assumed). 5 ms moving mean (removes the mesh ripple, ≥ 600 Hz here);
     # measured 2e-5 of the peak torque; 1e-3 leaves room for the elastic ripple that a 5 ms
     # mean leaves at the slowest mesh orders of the start of the move
-    from rvfault.dynamics.contact_solver import simulate_contact
+    from rvfault.dynamics.contact.solver import simulate_contact
 
     load = JointLoad(mass=60.0, arm=0.5, link_inertia=4.0, coulomb=15.0, viscous=5.0,
                      angle_offset=0.3)
@@ -136,7 +136,7 @@ def test_payload_step_adds_its_gravity_and_inertia():
     # a 5 kg payload at 0.4 m picked up at t_p = 0.2 s while the joint holds θ_out = 30°:
     # after the loop settles the motor holds the payload's gravity torque too; its inertia
     # m_p l_p² (0.8 kg·m²) joins the link's
-    from rvfault.dynamics.profiles import Dwell
+    from rvfault.dynamics.drive.profiles import Dwell
 
     load = JointLoad(mass=10.0, arm=0.3, angle_offset=math.radians(30), payload_mass=5.0,
                      payload_arm=0.4, payload_time=0.2)

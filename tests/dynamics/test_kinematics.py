@@ -5,8 +5,8 @@ import math
 import pytest
 
 from rvfault.errors import ParameterError
-from rvfault.dynamics.kinematics import bearing_frequencies, kinematics, planet_mesh_phases
-from rvfault.dynamics.parameters import Geometry
+from rvfault.dynamics.parts.kinematics import bearing_frequencies, kinematics, planet_mesh_phases
+from rvfault.dynamics.parts.parameters import Geometry
 
 OMEGA = 1515 * 2 * math.pi / 60
 

@@ -1,22 +1,22 @@
 """Local faults through the contact dynamics: missing and worn pins, lobe spall, bearing defects.
 
 Each fault is an extra gap or a displacement inside the equations of motion
-(:mod:`rvfault.dynamics.local_faults`); the compiled kernel and the numpy/scipy reference must
+(:mod:`rvfault.dynamics.defects.local_faults`); the compiled kernel and the numpy/scipy reference must
 agree on it, and its signature must sit at the kinematic frequency and grow with its size.
 """
 
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact_model import (contact_system, disc_moments, pack_errors,
+from rvfault.dynamics.contact.model import (contact_system, disc_moments, pack_errors,
                                             pin_terms, static_state)
-from rvfault.dynamics.contact_solver import simulate_contact, simulate_contact_reference
-from rvfault.dynamics.kinematics import kinematics
-from rvfault.dynamics.local_faults import (LocalFault, bearing_displacement, characteristic_orders,
+from rvfault.dynamics.contact.solver import simulate_contact, simulate_contact_reference
+from rvfault.dynamics.parts.kinematics import kinematics
+from rvfault.dynamics.defects.local_faults import (LocalFault, bearing_displacement, characteristic_orders,
                                            draw_local, pack_local)
-from rvfault.dynamics.parameters import paper_operating_point
-from rvfault.dynamics.solver_timing import dynamic_rel_error, settled_comparison
-from rvfault.dynamics.unit_errors import UnitErrors
+from rvfault.dynamics.parts.parameters import paper_operating_point
+from rvfault.dynamics.checks.timing import dynamic_rel_error, settled_comparison
+from rvfault.dynamics.defects.unit_errors import UnitErrors
 from rvfault.errors import ParameterError
 
 SYS = contact_system()
@@ -221,7 +221,7 @@ def test_local_faults_in_unit_errors_round_trip_and_checks():
 
 def test_each_class_has_a_named_feature_band_at_its_frequency():
     # the band the features read for each class sits at the class's kinematic frequency
-    from rvfault.dynamics.local_faults import BANDS, LOCAL_CLASSES
+    from rvfault.dynamics.defects.local_faults import BANDS, LOCAL_CLASSES
     from rvfault.signal.bands import characteristic_bands
 
     bands = {b.name: b for b in characteristic_bands(G, W)}
@@ -238,8 +238,8 @@ def test_tooth_crack_stiffness_model_limits():
     # model's (an independent tooth model; this one omits the fillet below the base circle, so
     # it is stiffer), no reduction without a crack, a reduction growing with the depth, larger
     # for the planet's (longer, thinner-rooted) tooth, largest in single contact
-    from rvfault.dynamics.mesh_stiffness import ishikawa_pair_stiffness
-    from rvfault.dynamics.tooth_crack import mesh_drop_table, pair_stiffness
+    from rvfault.dynamics.stiffness.mesh import ishikawa_pair_stiffness
+    from rvfault.dynamics.stiffness.tooth_crack import mesh_drop_table, pair_stiffness
 
     s, k_ish = ishikawa_pair_stiffness(G, n_points=21)
     ratio = pair_stiffness(G, s).mean() / k_ish.mean()
@@ -261,8 +261,8 @@ def test_cracked_planet_tooth_drops_its_mesh_stiffness_once_per_planet_revolutio
     # kernel's own states (fastmath rounding: 1e-9 of the force); that mesh's stiffness dips once
     # per planet revolution relative to the carrier (z_2 mesh periods, 1/f_cr) by the table's
     # largest drop (within the table's interpolation), the other meshes never
-    from rvfault.dynamics.contact_model import element_errors, run_mesh_stiffness
-    from rvfault.dynamics.tooth_crack import mesh_drop_table
+    from rvfault.dynamics.contact.model import element_errors, run_mesh_stiffness
+    from rvfault.dynamics.stiffness.tooth_crack import mesh_drop_table
 
     unit = _unit(LocalFault("planet_tooth_crack", 0.4, index=1, position=5.0))
     r = simulate_contact(system=SYS, errors=unit, duration=2.2 / KIN.crank_relative_hz,
@@ -288,7 +288,7 @@ def test_cracked_tooth_kernel_against_reference_while_it_meshes():
     # which the trapezoidal rule follows only with a fine step: 32 substeps (1.6 µs) measured
     # 0.17 %, 0.01 %, 0.00 %; the default 25 µs step is 44 % off in the mesh force's dynamic
     # part (those modes, above the sensors' band), 6 % in the disc moments, 0.1 % in the TE.
-    from rvfault.dynamics.contact_model import element_errors, run_mesh_stiffness
+    from rvfault.dynamics.contact.model import element_errors, run_mesh_stiffness
 
     unit = _unit(LocalFault("planet_tooth_crack", 0.4, index=1, position=5.0))
     err = pack_errors(unit, G)
@@ -337,7 +337,7 @@ def test_cracked_sun_tooth_meets_the_planets_in_turn_evenly():
     # mesh cycle): the cracked sun tooth's strikes on the three meshes are 1/(N (f_in − f_H))
     # apart (within one sample of 1e-5 s), each mesh once per sun revolution relative to the
     # carrier
-    from rvfault.dynamics.contact_model import element_errors, run_mesh_stiffness
+    from rvfault.dynamics.contact.model import element_errors, run_mesh_stiffness
     from rvfault.dynamics.presets import get_preset
 
     p = get_preset("rv81")

@@ -1,4 +1,4 @@
-"""Tests of rvfault.dynamics.mesh_stiffness: contact ratio, Ishikawa stiffness, Fourier wave,
+"""Tests of rvfault.dynamics.stiffness.mesh: contact ratio, Ishikawa stiffness, Fourier wave,
 k(t)."""
 
 import math
@@ -8,10 +8,10 @@ import pytest
 from scipy.integrate import quad
 
 from rvfault.errors import ParameterError
-from rvfault.dynamics.mesh_stiffness import (contact_ratio, ishikawa_pair_stiffness,
+from rvfault.dynamics.stiffness.mesh import (contact_ratio, ishikawa_pair_stiffness,
                                              mesh_stiffness, mesh_stiffness_harmonics,
                                              single_double_stiffness, square_wave_harmonics)
-from rvfault.dynamics.parameters import Geometry
+from rvfault.dynamics.parts.parameters import Geometry
 
 
 def test_contact_ratio_textbook_pair():

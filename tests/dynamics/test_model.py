@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.model import system_matrices
-from rvfault.dynamics.parameters import paper_operating_point, reducer_example
-from rvfault.dynamics.stability import modal_analysis
+from rvfault.dynamics.assembly.matrices import system_matrices
+from rvfault.dynamics.parts.parameters import paper_operating_point, reducer_example
+from rvfault.dynamics.linear.stability import modal_analysis
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import math
 import pytest
 
 from rvfault.errors import ParameterError
-from rvfault.dynamics.parameters import (Damping, Geometry, Inertias, OperatingPoint,
+from rvfault.dynamics.parts.parameters import (Damping, Geometry, Inertias, OperatingPoint,
                                          paper_operating_point, reducer_example)
 
 

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.cycloid_stiffness import cycloid_pin_stiffness, profile_curvature_radius
-from rvfault.dynamics.kinematics import kinematics
-from rvfault.dynamics.parameters import reducer_example
+from rvfault.dynamics.stiffness.cycloid import cycloid_pin_stiffness, profile_curvature_radius
+from rvfault.dynamics.parts.kinematics import kinematics
+from rvfault.dynamics.parts.parameters import reducer_example
 from rvfault.dynamics.presets import (RV81_DIMENSIONS, STEEL, get_preset, get_reducer,
                                       linear_rigidity_nm_per_arcmin, reducer_names,
                                       rv81_arm_bearing_stiffness)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from rvfault.dynamics.profiles import (Constant, Dwell, Ramp, Reversal, SCurve, Sequence, Sine,
+from rvfault.dynamics.drive.profiles import (Constant, Dwell, Ramp, Reversal, SCurve, Sequence, Sine,
                                        Trapezoid, evaluate, scurve_peak, segment_table)
 from rvfault.errors import ParameterError
 

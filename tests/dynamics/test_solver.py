@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from rvfault.dynamics.solver_timing import dynamic_rel_error, random_units
+from rvfault.dynamics.checks.timing import dynamic_rel_error, random_units
 from rvfault.errors import ParameterError
-from rvfault.dynamics.parameters import OperatingPoint, paper_operating_point, reducer_example
-from rvfault.dynamics.solver import (make_problem, max_stable_rk4_step, simulate,
+from rvfault.dynamics.parts.parameters import OperatingPoint, paper_operating_point, reducer_example
+from rvfault.dynamics.linear.solver import (make_problem, max_stable_rk4_step, simulate,
                                      simulate_explicit, simulate_problem, simulate_reference)
-from rvfault.dynamics.stability import startup_time
+from rvfault.dynamics.linear.stability import startup_time
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +78,7 @@ def test_output_grid_and_channels():
 
 def test_zero_load_zero_error_is_at_rest():
     op = OperatingPoint(input_speed=paper_operating_point().input_speed, input_torque=0.0)
-    from rvfault.dynamics.transmission_error import ManufacturingErrors
+    from rvfault.dynamics.defects.error_sources import ManufacturingErrors
 
     r = simulate(reducer_example(), op, ManufacturingErrors.zero(), duration=0.005)
     assert np.abs(r.angle).max() == 0.0

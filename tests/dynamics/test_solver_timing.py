@@ -2,7 +2,7 @@
 
 import math
 
-from rvfault.dynamics.solver_timing import contact_benchmark
+from rvfault.dynamics.checks.timing import contact_benchmark
 
 
 def test_contact_bench_keys_include_the_rv81_cases():

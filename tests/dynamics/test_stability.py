@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from rvfault.dynamics.model import system_matrices
-from rvfault.dynamics.parameters import paper_operating_point, reducer_example
-from rvfault.dynamics.stability import floquet_multipliers, modal_analysis, startup_time
+from rvfault.dynamics.assembly.matrices import system_matrices
+from rvfault.dynamics.parts.parameters import paper_operating_point, reducer_example
+from rvfault.dynamics.linear.stability import floquet_multipliers, modal_analysis, startup_time
 
 
 def _matrices(harmonics=None):

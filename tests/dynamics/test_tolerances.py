@@ -1,4 +1,4 @@
-"""Tolerance presets and draw_unit: determinism, the paper mapping, faults as rescaled parts."""
+"""Tolerance presets and draw_part_errors: determinism, the paper mapping, faults as rescaled parts."""
 
 import json
 import math
@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from rvfault.dynamics.presets import get_reducer
-from rvfault.dynamics.tolerances import (FAULT_PARTS, TolerancePreset, draw_unit, get_tolerances,
+from rvfault.dynamics.defects.tolerances import (FAULT_PARTS, TolerancePreset, draw_part_errors, get_tolerances,
                                          part_metrics, tolerance_names)
-from rvfault.dynamics.unit_errors import FIELD_UNITS
+from rvfault.dynamics.defects.unit_errors import FIELD_UNITS
 from rvfault.errors import ParameterError
 
 G = get_reducer("rv81").geometry
@@ -17,7 +17,7 @@ G = get_reducer("rv81").geometry
 
 def _units(preset, n, seed=0, **kw):
     children = np.random.SeedSequence(seed).spawn(n)
-    return [draw_unit(np.random.default_rng(c), preset, G, **kw) for c in children]
+    return [draw_part_errors(np.random.default_rng(c), preset, G, **kw) for c in children]
 
 
 def test_same_child_same_unit_other_child_other_unit():
@@ -29,8 +29,8 @@ def test_same_child_same_unit_other_child_other_unit():
 @pytest.mark.parametrize("fault", [f for f in FAULT_PARTS if f != "healthy"])
 def test_a_fault_changes_only_its_parts(fault):
     seq = np.random.SeedSequence(9)
-    healthy = draw_unit(np.random.default_rng(seq), "calibrated", G)
-    faulty = draw_unit(np.random.default_rng(seq), "calibrated", G, fault=fault, severity=4.0)
+    healthy = draw_part_errors(np.random.default_rng(seq), "calibrated", G)
+    faulty = draw_part_errors(np.random.default_rng(seq), "calibrated", G, fault=fault, severity=4.0)
     raised = {name for name, _, _ in FAULT_PARTS[fault]}
     for name in FIELD_UNITS:
         same = np.array_equal(getattr(healthy, name), getattr(faulty, name))

@@ -1,5 +1,5 @@
-"""The potential-energy cracked tooth (:mod:`rvfault.dynamics.tooth_crack`) against the
-plane-stress finite-element tooth (:mod:`rvfault.dynamics.tooth_fe`), issue #11.
+"""The potential-energy cracked tooth (:mod:`rvfault.dynamics.stiffness.tooth_crack`) against the
+plane-stress finite-element tooth (:mod:`rvfault.dynamics.stiffness.tooth_fe`), issue #11.
 
 The FE is checked first (a slender cantilever against beam theory, mesh convergence of the
 healthy tooth, the load along the line of action, the slit opening), then used as the
@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg
 
-from rvfault.dynamics.mesh_stiffness import contact_ratio
-from rvfault.dynamics.parameters import Geometry
-from rvfault.dynamics.tooth_fe import (ToothMesh, _t6_blocks, crack_comparison, flank_load,
+from rvfault.dynamics.stiffness.mesh import contact_ratio
+from rvfault.dynamics.parts.parameters import Geometry
+from rvfault.dynamics.stiffness.tooth_fe import (ToothMesh, _t6_blocks, crack_comparison, flank_load,
                                        load_direction, mesh_sizes, solve_tooth,
                                        stiffness_matrix, tooth_mesh)
 from rvfault.errors import ParameterError

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from rvfault.errors import ParameterError
-from rvfault.dynamics.parameters import Geometry
-from rvfault.dynamics.transmission_error import (ERROR_SOURCES, ManufacturingErrors,
+from rvfault.dynamics.parts.parameters import Geometry
+from rvfault.dynamics.defects.error_sources import (ERROR_SOURCES, ManufacturingErrors,
                                                  complex_amplitudes, composite_error,
                                                  error_angular_frequencies, source_gains)
 

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from rvfault.dynamics.parameters import Geometry
-from rvfault.dynamics.unit_errors import FIELD_UNITS, UnitErrors
+from rvfault.dynamics.parts.parameters import Geometry
+from rvfault.dynamics.defects.unit_errors import FIELD_UNITS, UnitErrors
 from rvfault.errors import ParameterError
 
 

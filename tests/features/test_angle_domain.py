@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 
-from rvfault.dynamics.drive import JointLoad, JointMotion
+from rvfault.dynamics.drive.joint import JointLoad, JointMotion
 from rvfault.dynamics.presets import get_preset
-from rvfault.dynamics.profiles import Dwell, SCurve, Sequence
+from rvfault.dynamics.drive.profiles import Dwell, SCurve, Sequence
 from rvfault.features.angle_domain import (characteristic_orders, order_feature_names,
                                            order_features, profile_windows,
                                            samples_per_output_rev)
@@ -20,7 +20,7 @@ def test_windows_lie_inside_one_non_dwell_phase():
     m = JointMotion(prof, JointLoad(constant=1.0))
     fs, L = 1000.0, 100
     wins = profile_windows(m, 0.01, fs, 2000, L)
-    from rvfault.dynamics.profiles import segment_table
+    from rvfault.dynamics.drive.profiles import segment_table
 
     tab = segment_table(prof)
     for s, ph, seg, cyc in wins:

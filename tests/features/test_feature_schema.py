@@ -4,7 +4,7 @@ import pytest
 
 from rvfault.errors import ParameterError
 from rvfault.features import schema
-from rvfault.rig.faults import FAULT_CLASSES
+from rvfault.dynamics.defects.fault_classes import FAULT_CLASSES
 
 
 def test_names_round_trip():

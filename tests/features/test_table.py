@@ -218,7 +218,7 @@ def test_the_table_records_its_provenance(dataset, tmp_path):
     ({}, "paper"),
 ])
 def test_the_reducer_comes_from_the_manifest(manifest, name):
-    from rvfault.dynamics.parameters import reducer_example
+    from rvfault.dynamics.parts.parameters import reducer_example
     from rvfault.features.table import dataset_reducer
 
     got, design = dataset_reducer(manifest)
@@ -253,7 +253,7 @@ def test_windows_and_bands_follow_the_datasets_reducer(tmp_path, tiny_scenario_t
     # reducer's own cycloid mesh frequency (325.5 Hz vs 486.3 Hz at 1515 rpm), within one
     # frequency bin fs/n of the window (the median over windows: a strong sideband inside the
     # band may win in a few of them)
-    from rvfault.dynamics.kinematics import kinematics
+    from rvfault.dynamics.parts.kinematics import kinematics
     from rvfault.units import rpm_to_rad_s
 
     col = "sb__acc_housing_1__cycloid_mesh_h1_peak_frequency"

@@ -11,8 +11,8 @@ from rvfault.signal.bands import Band
 from rvfault.errors import ParameterError
 from rvfault.features.transformers import (ConditionIndicators, SidebandFeatures, SpectrumBins,
                                            window_signal)
-from rvfault.dynamics.kinematics import kinematics
-from rvfault.dynamics.parameters import Geometry
+from rvfault.dynamics.parts.kinematics import kinematics
+from rvfault.dynamics.parts.parameters import Geometry
 
 OMEGA = 1515 * 2 * math.pi / 60
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from rvfault.errors import ParameterError
-from rvfault.rig.faults import (DISTRIBUTED_CLASSES, FAULT_CLASSES, LOCAL_CLASSES, SHARING,
-                                FaultSpec, draw_unit, max_severity, severity_mm)
-from rvfault.dynamics.transmission_error import ERROR_SOURCES
+from rvfault.dynamics.defects.fault_classes import (DISTRIBUTED_CLASSES, FAULT_CLASSES, LOCAL_CLASSES, SHARING,
+                                FaultSpec, draw_equivalent_errors, max_severity, severity_mm)
+from rvfault.dynamics.defects.error_sources import ERROR_SOURCES
 
 TYPICAL = np.array([s.typical for s in ERROR_SOURCES])
 NAMES = [s.name for s in ERROR_SOURCES]
@@ -35,7 +35,7 @@ def test_faultspec_validation_and_label():
 
 @pytest.mark.parametrize("seed", range(5))
 def test_healthy_units_within_tolerance_with_physical_disc_phases(seed):
-    e = draw_unit(np.random.default_rng(seed), FaultSpec(), tolerance=1.0)
+    e = draw_equivalent_errors(np.random.default_rng(seed), FaultSpec(), tolerance=1.0)
     a, p = np.asarray(e.amplitudes), np.asarray(e.phases)
     assert np.all(a >= 0) and np.all(a <= TYPICAL[:, None])
     for i, name in enumerate(NAMES):
@@ -50,12 +50,12 @@ def test_healthy_units_within_tolerance_with_physical_disc_phases(seed):
 
 
 def test_fault_raises_its_sources_and_keeps_the_healthy_draws():
-    healthy = np.asarray(draw_unit(np.random.default_rng(3), FaultSpec()).amplitudes)
+    healthy = np.asarray(draw_equivalent_errors(np.random.default_rng(3), FaultSpec()).amplitudes)
     for cls in DISTRIBUTED_CLASSES:
         sources = FAULT_CLASSES[cls]
         if cls == "healthy":
             continue
-        a = np.asarray(draw_unit(np.random.default_rng(3), FaultSpec((cls,), 4.0)).amplitudes)
+        a = np.asarray(draw_equivalent_errors(np.random.default_rng(3), FaultSpec((cls,), 4.0)).amplitudes)
         for i, name in enumerate(NAMES):
             if name in sources:
                 assert a[i, 0] == pytest.approx(4.0 * TYPICAL[i])
@@ -85,11 +85,11 @@ def test_each_fault_class_raises_its_predicted_sideband_family():
     (small) / > 1.3 (large), untouched within ±25 %.
     """
     from rvfault.rig import sensors
-    from rvfault.dynamics.kinematics import kinematics
-    from rvfault.dynamics.parameters import OperatingPoint, reducer_example
-    from rvfault.dynamics.solver import make_problem, simulate_problem
+    from rvfault.dynamics.parts.kinematics import kinematics
+    from rvfault.dynamics.parts.parameters import OperatingPoint, reducer_example
+    from rvfault.dynamics.linear.solver import make_problem, simulate_problem
     from rvfault.signal.spectra import amplitude_spectrum
-    from rvfault.dynamics.stability import startup_time
+    from rvfault.dynamics.linear.stability import startup_time
     from rvfault.units import rpm_to_rad_s
 
     design = reducer_example()
@@ -99,7 +99,7 @@ def test_each_fault_class_raises_its_predicted_sideband_family():
     k = kinematics(g, op.input_speed)
     U = 4
     specs = [FaultSpec((c,), 6.0) for c in ("healthy", *DISTRIBUTED_CLASSES)]
-    errs = [draw_unit(np.random.default_rng([7, u]), s) for s in specs for u in range(U)]
+    errs = [draw_equivalent_errors(np.random.default_rng([7, u]), s) for s in specs for u in range(U)]
     problem = make_problem(design, [op] * len(errs), errs)
     setup = sensors.SensorSetup(fs=8192.0)
     T, ts = 10.0, startup_time(problem.matrices) + 0.03

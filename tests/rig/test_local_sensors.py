@@ -3,12 +3,12 @@ them to the housing (nothing is added at a sensor)."""
 
 import numpy as np
 
-from rvfault.dynamics.kinematics import kinematics
-from rvfault.dynamics.local_faults import LocalFault
-from rvfault.dynamics.parameters import OperatingPoint
+from rvfault.dynamics.parts.kinematics import kinematics
+from rvfault.dynamics.defects.local_faults import LocalFault
+from rvfault.dynamics.parts.parameters import OperatingPoint
 from rvfault.dynamics.presets import get_preset
-from rvfault.dynamics.tolerances import draw_unit
-from rvfault.dynamics.unit_errors import UnitErrors
+from rvfault.dynamics.defects.tolerances import draw_part_errors
+from rvfault.dynamics.defects.unit_errors import UnitErrors
 from rvfault.rig.record import record_batch
 from rvfault.rig.sensors import SensorSetup
 from rvfault.signal.spectra import amplitude_spectrum, envelope_spectrum
@@ -42,7 +42,7 @@ def test_bearing_outer_race_defect_envelope_peaks_at_bpfo_and_grows_with_width()
     # level around it (the noise floor; measured 11x and 27x), the 1 mm defect's is the largest
     # line in 2-200 Hz; the healthy unit has nothing there above 5x its floor (measured 2.7x:
     # the skirt of its mesh-modulation lines).
-    base = draw_unit(np.random.default_rng(5), "calibrated", G)
+    base = draw_part_errors(np.random.default_rng(5), "calibrated", G)
     units = [base] + [base.replace(local_faults=(LocalFault(
         "crank_bearing_outer", w, index=1, position=0.2, slip=0.015, phase=0.3, seed=9),))
         for w in (300.0, 1000.0)]
@@ -83,7 +83,7 @@ def test_faultspec_local_sizes_kind_and_unit_draw():
     import pytest
 
     from rvfault.errors import ParameterError
-    from rvfault.rig.faults import FaultSpec
+    from rvfault.dynamics.defects.fault_classes import FaultSpec
 
     s = FaultSpec(("pin_wear",), 0.0, model="contact", sizes=(("pin_wear", 20.0),))
     assert (s.severity, s.kind, s.label) == (20.0, "local", "pin_wear")
@@ -95,11 +95,11 @@ def test_faultspec_local_sizes_kind_and_unit_draw():
     with pytest.raises(ParameterError, match="sizes"):
         FaultSpec(("pin_wear",), 20.0, model="contact")
     # a faulty unit keeps every part error of the healthy unit of the same seed
-    healthy = draw_unit(np.random.default_rng(4), "calibrated", G)
-    faulty = draw_unit(np.random.default_rng(4), "calibrated", G, fault=("pin_hole", "pin_wear"),
+    healthy = draw_part_errors(np.random.default_rng(4), "calibrated", G)
+    faulty = draw_part_errors(np.random.default_rng(4), "calibrated", G, fault=("pin_hole", "pin_wear"),
                        severity=3.0, sizes={"pin_wear": 20.0})
     assert np.array_equal(faulty.lobe_profile, healthy.lobe_profile)
     assert faulty.local_faults[0].kind == "pin_wear" and faulty.local_faults[0].size == 20.0
-    again = draw_unit(np.random.default_rng(4), "calibrated", G, fault=("pin_hole", "pin_wear"),
+    again = draw_part_errors(np.random.default_rng(4), "calibrated", G, fault=("pin_hole", "pin_wear"),
                       severity=3.0, sizes={"pin_wear": 20.0})
     assert again == faulty                                    # same seed, same unit

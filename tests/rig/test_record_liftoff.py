@@ -3,10 +3,10 @@ off are integrated again, with the finer step."""
 
 import numpy as np
 
-from rvfault.dynamics.contact_model import contact_system
-from rvfault.dynamics.parameters import OperatingPoint, paper_operating_point
+from rvfault.dynamics.contact.model import contact_system
+from rvfault.dynamics.parts.parameters import OperatingPoint, paper_operating_point
 from rvfault.dynamics.presets import get_preset
-from rvfault.dynamics.unit_errors import UnitErrors
+from rvfault.dynamics.defects.unit_errors import UnitErrors
 from rvfault.rig.record import record_batch
 from rvfault.rig.sensors import SensorSetup
 

@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact_model import contact_system, static_state
-from rvfault.dynamics.drive import JointLoad, JointMotion, Motor
-from rvfault.dynamics.parameters import OperatingPoint
+from rvfault.dynamics.contact.model import contact_system, static_state
+from rvfault.dynamics.drive.joint import JointLoad, JointMotion, Motor
+from rvfault.dynamics.parts.parameters import OperatingPoint
 from rvfault.dynamics.presets import get_preset
-from rvfault.dynamics.unit_errors import UnitErrors
-from rvfault.dynamics.profiles import Constant, Reversal, Sequence
+from rvfault.dynamics.defects.unit_errors import UnitErrors
+from rvfault.dynamics.drive.profiles import Constant, Reversal, Sequence
 from rvfault.rig.record import record_batch
 from rvfault.rig.sensors import SensorSetup
 from rvfault.errors import ParameterError
@@ -62,7 +62,7 @@ def test_drive_channels_follow_the_profile():
     cmd = rec.signals["input_speed_command"][0].astype(float)
     meas = rec.signals["input_speed"][0].astype(float)
     t = rec.profile_time_s + np.arange(cmd.size) / FS
-    from rvfault.dynamics.profiles import evaluate
+    from rvfault.dynamics.drive.profiles import evaluate
 
     # the command channel is the profile at the input (float32 round-off: 1e-5 of 32 rad/s)
     assert np.abs(cmd - I * evaluate(prof, t).speed).max() < 1e-3
@@ -94,10 +94,10 @@ def test_profile_runs_need_the_contact_model_and_a_start_load():
 def test_a_run_records_the_same_alone_or_in_its_batch():
     # determinism across --jobs: a run's record does not depend on which runs share its batch
     # (one drive history per profile; the kernel integrates the runs independently)
-    from rvfault.dynamics.tolerances import draw_unit, get_tolerances
+    from rvfault.dynamics.defects.tolerances import draw_part_errors, get_tolerances
 
     tol = get_tolerances("calibrated")
-    errs = [draw_unit(np.random.default_rng(k), tol, P.design.geometry) for k in range(2)]
+    errs = [draw_part_errors(np.random.default_rng(k), tol, P.design.geometry) for k in range(2)]
     prof = Sequence((Constant(0.4, 0.15), Reversal(0.4, 8.0), Constant(-0.4, 0.05)))
     mot = JointMotion(prof, JointLoad(constant=30.0, coulomb=20.0))
     ops = [OperatingPoint(0.4 * I, P.rated_input_torque)] * 2

@@ -5,18 +5,18 @@ import numpy as np
 import pytest
 
 from rvfault.rig import sensors, transfer_path
-from rvfault.rig.faults import FaultSpec, draw_unit
-from rvfault.dynamics.kinematics import kinematics
-from rvfault.dynamics.parameters import paper_operating_point, reducer_example
-from rvfault.dynamics.solver import make_problem, simulate_problem
-from rvfault.dynamics.stability import startup_time
+from rvfault.dynamics.defects.fault_classes import FaultSpec, draw_equivalent_errors
+from rvfault.dynamics.parts.kinematics import kinematics
+from rvfault.dynamics.parts.parameters import paper_operating_point, reducer_example
+from rvfault.dynamics.linear.solver import make_problem, simulate_problem
+from rvfault.dynamics.linear.stability import startup_time
 
 
 @pytest.fixture(scope="module")
 def batch():
     d = reducer_example()
     op = paper_operating_point()
-    errs = [draw_unit(np.random.default_rng(u), FaultSpec(("pin_hole",), 3.0)) for u in range(2)]
+    errs = [draw_equivalent_errors(np.random.default_rng(u), FaultSpec(("pin_hole",), 3.0)) for u in range(2)]
     pr = make_problem(d, [op, op], errs)
     ts = startup_time(pr.matrices) + 0.03
     T = 5.0                      # > one output revolution (4.79 s) for the output keyphase
@@ -126,7 +126,7 @@ def test_output_encoder_eccentricity_adds_its_order_one_line_to_angle_and_te(bat
                                line, atol=1e-9)
     diff = np.angle(np.exp(1j * (rig["output_angle"][0] - ideal["output_angle"][0])))
     np.testing.assert_allclose(diff, line, atol=1e-6)     # float32 of angles < 2π: 5e-7 rad
-    # the default is the measuring rig's: 62 arcsec of order 1 (rvfault.dynamics.calibration)
+    # the default is the measuring rig's: 62 arcsec of order 1 (rvfault.dynamics.checks.calibration)
     s = sensors.SensorSetup()
     assert abs(np.degrees(s.output_encoder_eccentricity / s.output_encoder_radius) * 3600
                - 62.0) < 1e-9

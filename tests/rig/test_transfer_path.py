@@ -12,8 +12,8 @@ import types
 import numpy as np
 import pytest
 
-from rvfault.dynamics.cycloid_stiffness import cycloid_pin_stiffness
-from rvfault.dynamics.parameters import Geometry
+from rvfault.dynamics.stiffness.cycloid import cycloid_pin_stiffness
+from rvfault.dynamics.parts.parameters import Geometry
 from rvfault.rig import sensors, transfer_path
 
 # grid rate [Hz]: 52 f_cm of the pattern test (f_cm = 390 Hz), so that its harmonics above the
@@ -228,7 +228,7 @@ def _contact_result(n_t, fs, pin=0.0, bearing=0.0, mesh=0.0):
 
 
 def test_zero_forces_give_zero_acceleration_and_noise_only_when_asked():
-    from rvfault.dynamics.kinematics import kinematics
+    from rvfault.dynamics.parts.kinematics import kinematics
 
     k = kinematics(G, 158.65)
     res = _contact_result(20000, 20000.0)
@@ -253,7 +253,7 @@ def test_zero_forces_give_zero_acceleration_and_noise_only_when_asked():
 
 
 def test_contact_result_with_too_few_moment_orders_is_refused():
-    from rvfault.dynamics.kinematics import kinematics
+    from rvfault.dynamics.parts.kinematics import kinematics
     from rvfault.errors import ParameterError
 
     res = _contact_result(20000, 20000.0)
@@ -270,7 +270,7 @@ def test_pin_ripple_is_gone_and_paper_result_main_bearing_balances():
     # a paper-linear stand-in with equal disc moments and equal planet forces: the two discs'
     # resultants cancel (even z_p, eccentrics half a turn apart) and so do three equal
     # planet forces 120° apart: the main bearing carries nothing (round-off of 1e-6·|R|)
-    from rvfault.dynamics.kinematics import kinematics
+    from rvfault.dynamics.parts.kinematics import kinematics
 
     k = kinematics(G, 158.65)
     n_t = 5000
@@ -293,7 +293,7 @@ def test_pin_ripple_is_gone_and_paper_result_main_bearing_balances():
 def test_contact_result_without_pin_moments_uses_the_rigid_pattern_and_its_own_bearing():
     # the contact solver may give disc moments and its main bearing reaction (named
     # ``main_bearing``) but no per-pin moments: pins by the rigid pattern, bearing as given
-    from rvfault.dynamics.kinematics import kinematics
+    from rvfault.dynamics.parts.kinematics import kinematics
 
     k = kinematics(G, 158.65)
     n_t = 5000

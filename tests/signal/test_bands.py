@@ -8,7 +8,7 @@ import pytest
 from rvfault.signal.bands import (Band, BandMetrics, band_half_width, band_metrics,
                                   characteristic_bands, sideband_energy_ratio, sideband_index)
 from rvfault.errors import ParameterError
-from rvfault.dynamics.parameters import Geometry
+from rvfault.dynamics.parts.parameters import Geometry
 from rvfault.signal.spectra import amplitude_spectrum
 
 RPM = 1515.0

@@ -1,0 +1,349 @@
+"""The model against the reference paper: means, amplitudes and the mesh-stiffness sweep.
+
+Every model number here is computed by :func:`validation_report`; the paper's numbers are the
+published ones, quoted with their source. Where the model cannot agree, the row says why.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ... import units
+from ..parts.parameters import paper_operating_point, reducer_example
+from ..linear.solver import (make_problem, max_stable_rk4_step, simulate_explicit, simulate_problem)
+from ..linear.stability import floquet_multipliers, modal_analysis, startup_time
+
+__all__ = ["PAPER", "validation_report", "format_report", "CONTACT_CHECK_KEYS", "contact_checks",
+           "format_contact_checks"]
+
+#: Published figures of the reference paper (and its ADAMS check), in the paper's units.
+PAPER = {
+    "mean_mesh_force_N": (233.5, 242.49),
+    "mean_cycloid_moment_Nmm": (640053.0, 597791.2),
+    "sun_angle_amplitude_deg": (0.1094, None),
+    "sun_angle_mean_deg": (0.0256, None),
+    "planet_angle_amplitude_deg": (0.1097, None),
+    "carrier_angle_amplitude_deg": (0.1092, None),
+    "carrier_angle_mean_deg": (0.0240, None),
+    "sun_velocity_amplitude_deg_s": (5.3825, None),
+    "planet_velocity_amplitude_deg_s": (6.2832, None),
+    "carrier_velocity_amplitude_deg_s": (5.9364, None),
+    # mesh stiffness sweep [N/mm]: (force amplitude [N], mean [N]); None = diverged
+    "sweep": {1.46e3: (385.7, 247.1), 1.46e5: (794.9, 233.5), 1.46e6: (None, None)},
+}
+
+
+def _amp_mean(x):
+    return 0.5 * (float(np.max(x)) - float(np.min(x))), float(np.mean(x))
+
+
+def _rel(model, paper):
+    if paper is None or model is None or paper == 0:
+        return None
+    return (model - paper) / paper
+
+
+def validation_report(duration: float | None = None, rk4_duration: float = 0.01) -> dict:
+    """Compute the comparison with the paper.
+
+    Parameters
+    ----------
+    duration : float, optional
+        Analysed window [s] after the start-up; default one output revolution (the period of
+        the large-period errors), so amplitudes and means cover every excitation.
+    rk4_duration : float
+        Window [s] of the fixed-step RK4 divergence check.
+
+    Returns
+    -------
+    dict
+        ``rows`` (quantity, unit, model, paper, adams, rel_error, note), ``stiffness_sweep``,
+        ``mean_mesh_force_N``, ``mean_cycloid_moment_Nmm`` and the facts used in the notes.
+    """
+    design = reducer_example()
+    op = paper_operating_point()
+    g = design.geometry
+    problem = make_problem(design, op)
+    m = problem.matrices
+    settle = startup_time(m)
+    window = duration if duration is not None else 1.0 / m.kinematics.output_hz
+    r = simulate_problem(problem, duration=settle + window,
+                         channels=("angle", "velocity", "mesh_force", "cycloid_moment"))
+    keep = r.t >= settle
+    T_in = op.input_torque
+    n_c, n_d = g.n_cranks, g.n_discs
+    f_balance = T_in / (n_c * g.sun_base_radius)
+    m_balance = g.cycloid_teeth * g.planet_teeth / g.sun_teeth * T_in / n_d
+    f_amp, f_mean = _amp_mean(r.mesh_force[0, :, keep.nonzero()[0]])
+    _, m_mean = _amp_mean(r.cycloid_moment[0, :, keep.nonzero()[0]])
+    lowest = float(modal_analysis(m).natural_frequencies_hz[0])
+    kin = m.kinematics
+
+    rows = []
+
+    def row(key, unit, model, note):
+        paper, adams = PAPER[key]
+        rows.append({"quantity": key, "unit": unit, "model": model, "paper": paper,
+                     "adams": adams, "rel_error": _rel(model, paper), "note": note})
+
+    r_needed = T_in / (n_c * PAPER["mean_mesh_force_N"][0])
+    row("mean_mesh_force_N", "N", f_mean,
+        f"torque balance T_in/(N r_bs) = {f_balance:.2f} N with r_bs = "
+        f"{units.m_to_mm(g.sun_base_radius):.3f} mm (module {units.m_to_mm(g.module):g} mm, "
+        f"z1 = {g.sun_teeth}); the paper's value needs r_bs = {units.m_to_mm(r_needed):.3f} mm")
+    row("mean_cycloid_moment_Nmm", "N·mm", units.n_m_to_n_mm(m_mean),
+        f"torque balance z_g (z2/z1) T_in / n_d = {units.n_m_to_n_mm(m_balance):.0f} N·mm about "
+        f"the disc centre; even i T_in / n_d = {units.n_m_to_n_mm(g.ratio * T_in / n_d):.0f} N·mm "
+        "is below the paper's value, which therefore does not follow from torque balance at "
+        "1.64 kW, 1515 rpm")
+    held = ("the motor holds the input speed, so input and sun only move by the mesh-stiffness "
+            "ripple; the paper's near-equal amplitudes of sun, planets and carrier suggest "
+            "angles referred to the output")
+    quasi = (f"the errors excite at {kin.crank_relative_hz:.2f} Hz and {kin.output_hz:.4f} Hz, "
+             f"far below the lowest mode ({lowest:.0f} Hz): they pass quasi-statically to the "
+             "output as transmission error; all 8 typical errors with zero phase add up")
+    for dof, key_a, key_m, key_v in (("sun", "sun_angle_amplitude_deg", "sun_angle_mean_deg",
+                                      "sun_velocity_amplitude_deg_s"),
+                                     ("crank1_planet", "planet_angle_amplitude_deg", None,
+                                      "planet_velocity_amplitude_deg_s"),
+                                     ("carrier", "carrier_angle_amplitude_deg",
+                                      "carrier_angle_mean_deg",
+                                      "carrier_velocity_amplitude_deg_s")):
+        i = m.index(dof)
+        a, mean = _amp_mean(units.rad_to_deg(r.angle[0, i, keep]))
+        va, _ = _amp_mean(units.rad_to_deg(r.velocity[0, i, keep]))
+        note = held if dof == "sun" else quasi
+        row(key_a, "deg", a, note)
+        if key_m:
+            row(key_m, "deg", mean, "mean deviation = static wind-up under load (negative: "
+                "lagging the rigid motion); the paper's sign convention is not given")
+        row(key_v, "deg/s", va, note)
+
+    # mesh stiffness sweep
+    h = 0.9 * max_stable_rk4_step(m)
+    sweep = []
+    for km_n_per_mm, (p_amp, p_mean) in PAPER["sweep"].items():
+        d_km = design.with_mesh_stiffness(units.n_per_mm_to_n_per_m(km_n_per_mm))
+        pk = make_problem(d_km, op)
+        rk = simulate_problem(pk, duration=settle + window, channels=("mesh_force",))
+        a, mean = _amp_mean(rk.mesh_force[0, :, rk.t >= settle])
+        fl = floquet_multipliers(pk.matrices)
+        rk4 = simulate_explicit(pk, duration=rk4_duration, h=h, allow_unstable=True)
+        rk4_diverged = not bool(np.all(np.isfinite(rk4.mesh_force)))
+        freqs = modal_analysis(pk.matrices).natural_frequencies_hz
+        top, bottom = float(freqs[-1]), float(freqs[0])
+        sweep.append({
+            "km_N_per_mm": km_n_per_mm, "amplitude_N": a, "mean_N": mean,
+            "paper_amplitude_N": p_amp, "paper_mean_N": p_mean,
+            "amplitude_rel_error": _rel(a, p_amp), "mean_rel_error": _rel(mean, p_mean),
+            "floquet_max_abs": fl.max_abs, "stable": fl.stable,
+            "highest_mode_hz": top, "lowest_mode_hz": bottom, "rk4_step_s": h, "rk4_diverged": rk4_diverged,
+        })
+    return {
+        "operating_point": {"speed_rpm": units.rad_s_to_rpm(op.input_speed),
+                            "input_torque_Nm": T_in, "input_power_W": op.input_power},
+        "window_s": window, "startup_s": settle,
+        "mean_mesh_force_N": f_mean, "mesh_force_amplitude_N": f_amp,
+        "mean_cycloid_moment_Nmm": units.n_m_to_n_mm(m_mean),
+        "rows": rows, "stiffness_sweep": sweep,
+        "lowest_mode_hz": lowest,
+        "sweep_notes": _sweep_notes(sweep),
+    }
+
+
+def _sweep_notes(sweep) -> str:
+    """Explain the sweep from its computed rows."""
+    means = ", ".join(f"{s['mean_N']:.1f}" for s in sweep)
+    out = ["A linear model's mean mesh force is torque balance at every stiffness "
+           f"({means} N), so it cannot follow "
+           "the paper's falling mean; the paper's amplitudes exceed its means (tooth separation), "
+           "which a linear model excited far below resonance cannot produce."]
+    soft, mid = sweep[0], sweep[1]
+    trend = "falls" if soft["amplitude_N"] > mid["amplitude_N"] else "rises"
+    out.append(f"From {soft['km_N_per_mm']:.3g} to {mid['km_N_per_mm']:.3g} N/mm the model's "
+               f"force ripple {trend} ({soft['amplitude_N']:.3g} N to {mid['amplitude_N']:.3g} N; "
+               f"lowest mode {soft['lowest_mode_hz']:.0f} Hz to {mid['lowest_mode_hz']:.0f} Hz), "
+               "the paper's rises.")
+    stiff = sweep[-1]
+    if stiff["stable"]:
+        out.append(f"At {stiff['km_N_per_mm']:.3g} N/mm every Floquet multiplier is inside the "
+                   f"unit circle (max |mu| = {stiff['floquet_max_abs']:.4f}): the system is "
+                   "stable, the paper's divergence is not physical.")
+    else:
+        out.append(f"At {stiff['km_N_per_mm']:.3g} N/mm a Floquet multiplier leaves the unit "
+                   f"circle (max |mu| = {stiff['floquet_max_abs']:.4f}): a physical instability.")
+    stable_rk4 = [s for s in sweep if not s["rk4_diverged"]]
+    if stiff["rk4_diverged"] and stable_rk4:
+        out.append(f"A fixed explicit RK4 step of {stiff['rk4_step_s']:.2g} s, stable at "
+                   f"{stable_rk4[-1]['km_N_per_mm']:.3g} N/mm, diverges at "
+                   f"{stiff['km_N_per_mm']:.3g} N/mm because the top mode rises from "
+                   f"{stable_rk4[-1]['highest_mode_hz']:.0f} Hz to "
+                   f"{stiff['highest_mode_hz']:.0f} Hz, beyond the step's stability limit: an "
+                   "artefact of the explicit integrator.")
+    return " ".join(out)
+
+
+def _fmt(x, digits=4):
+    if x is None:
+        return "-"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if abs(x) >= 1e4 or (abs(x) < 1e-2 and x != 0):
+        return f"{x:.{digits}g}"
+    return f"{x:.{digits}g}" if abs(x) < 1 else f"{x:.{max(digits - int(math.log10(abs(x))) - 1, 0)}f}"
+
+
+def format_report(rep: dict) -> str:
+    """A plain-text table of :func:`validation_report`."""
+    op = rep["operating_point"]
+    lines = [f"rvfault validate: paper's reducer at {op['speed_rpm']:.0f} rpm, "
+             f"{op['input_power_W'] / 1e3:.2f} kW (T_in = {op['input_torque_Nm']:.3f} N·m); "
+             f"window {rep['window_s']:.2f} s after a {rep['startup_s'] * 1e3:.0f} ms start-up",
+             "", f"{'quantity':34s} {'unit':6s} {'model':>12s} {'paper':>12s} {'ADAMS':>12s} "
+             f"{'rel.err':>8s}"]
+    notes = []
+    for r in rep["rows"]:
+        rel = "-" if r["rel_error"] is None else f"{100 * r['rel_error']:+.1f}%"
+        lines.append(f"{r['quantity']:34s} {r['unit']:6s} {_fmt(r['model']):>12s} "
+                     f"{_fmt(r['paper']):>12s} {_fmt(r['adams']):>12s} {rel:>8s}")
+        if r["note"] not in notes:
+            notes.append(r["note"])
+    lines += ["", "mesh stiffness sweep (mesh force, all three meshes):",
+              f"{'km [N/mm]':>10s} {'amp [N]':>10s} {'paper':>8s} {'mean [N]':>10s} {'paper':>8s} "
+              f"{'Floquet max|mu|':>16s} {'top mode [Hz]':>14s} {'RK4 h=' + format(rep['stiffness_sweep'][0]['rk4_step_s'], '.2g') + ' s':>14s}"]
+    for s in rep["stiffness_sweep"]:
+        lines.append(f"{s['km_N_per_mm']:10.3g} {_fmt(s['amplitude_N']):>10s} "
+                     f"{_fmt(s['paper_amplitude_N']) if s['paper_amplitude_N'] else 'diverges':>8s} "
+                     f"{_fmt(s['mean_N']):>10s} {_fmt(s['paper_mean_N']):>8s} "
+                     f"{s['floquet_max_abs']:16.4f} {s['highest_mode_hz']:14.0f} "
+                     f"{'diverges' if s['rk4_diverged'] else 'stable':>14s}")
+    lines += ["", "why the model differs:"] + [f"- {n}" for n in notes] + [f"- {rep['sweep_notes']}"]
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------- contact model's own checks
+
+#: Keys of the contact-model checks in ``rvfault validate --json``.
+CONTACT_CHECK_KEYS = ("rigidity_nm_per_arcmin", "lost_motion_arcmin", "loaded_pins_mean",
+                      "healthy_te_rms_arcsec", "healthy_te_pp_arcsec",
+                      "healthy_te_rms_without_order1_arcsec", "reducer_te_rms_arcsec",
+                      "cycloid_orders_39_40_arcsec")
+
+
+def _check(value, lo, hi, unit, source, note=""):
+    ok = bool((lo is None or value >= lo) and (hi is None or value <= hi))
+    return {"value": float(value), "range": [lo, hi], "unit": unit, "ok": ok, "source": source,
+            "note": note}
+
+
+def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_units: int = 8,
+                   seed: int = 20261213, n_angles: int = 1024) -> dict:
+    """The pin-resolved contact model against catalogue and measured figures.
+
+    Every value is computed: the rigidity, lost motion and loaded pins from the static load
+    sweep of :func:`rvfault.dynamics.contact.model.stiffness_report` (input locked, a perfect
+    unit), the healthy TE from ``n_units`` units of the tolerance preset over one output
+    revolution at light load (:func:`rvfault.dynamics.checks.calibration.healthy_te_statistics`), as
+    the measuring rig reads it (its output encoder's eccentricity,
+    :data:`rvfault.dynamics.checks.calibration.RIG_ENCODER_ECCENTRICITY_RATIO`, adds the order-1 line)
+    and the reducer's own (``reducer_te_rms_arcsec``, no range: what the gear geometry gives).
+
+    Ranges: rigidity and lost motion from the preset's catalogue figures
+    (:class:`rvfault.dynamics.presets.CatalogueFigures`); loaded pins per disc at rated load
+    between ``z_p/4`` (a modified profile must still share the load among many pins, the point
+    of a cycloid stage) and ``z_p/2`` (the pins of positive force arm, the bound of the
+    unmodified profile, :mod:`rvfault.dynamics.stiffness.cycloid`); the healthy TE rms within a
+    factor 1.5 of the measured reducer (issue 10), for the whole TE as the rig reads it (rms and
+    peak-to-peak) and for the TE without its order-1 line (the part of the measurement the gear
+    geometry produces, see :mod:`rvfault.dynamics.checks.calibration`); the cycloid-stage orders 39 and
+    40 (their geometric mean over the units, the calibration target) within a factor 2 of the
+    measured range.
+
+    Returns
+    -------
+    dict
+        One entry per :data:`CONTACT_CHECK_KEYS`, each ``{"value", "range", "unit", "ok",
+        "source", "note"}``, and ``settings``.
+    """
+    from .calibration import (MEASURED, RIG_ENCODER_ECCENTRICITY_RATIO, RIG_ENCODER_RADIUS,
+                              healthy_te_statistics)
+    from ..contact.model import contact_system, stiffness_report
+    from ..presets import get_preset
+
+    preset = get_preset(reducer)
+    if preset.catalogue is None:
+        from ...errors import ParameterError
+        raise ParameterError("reducer", f"preset {reducer!r} has no catalogue figures",
+                             "check a preset with a catalogue, e.g. 'rv81'")
+    cat, g = preset.catalogue, preset.design.geometry
+    system = contact_system(preset.design, preset.stage)
+    rep = stiffness_report(system, rated_input_torque=preset.rated_input_torque, n_angles=16)
+    te = healthy_te_statistics(reducer=reducer, tolerances=tolerances, n_units=n_units,
+                               seed=seed, n_angles=n_angles)
+    rig = healthy_te_statistics(reducer=reducer, tolerances=tolerances, n_units=n_units,
+                                seed=seed, n_angles=n_angles,
+                                encoder_ratio=RIG_ENCODER_ECCENTRICITY_RATIO)
+    rms = np.array([u["rms"] for u in te["units"]])
+    o1 = np.array([u["order_1"] for u in te["units"]])
+    rest = float(np.mean(np.sqrt(np.maximum(rms ** 2 - 0.5 * o1 ** 2, 0.0))))
+    rig_rms = np.array([u["rms"] for u in rig["units"]])
+    rig_pp = np.array([u["pp"] for u in rig["units"]])
+    m = MEASURED
+    e_um = RIG_ENCODER_ECCENTRICITY_RATIO * RIG_ENCODER_RADIUS * 1e6
+    return {
+        "rigidity_nm_per_arcmin": _check(
+            rep["rigidity_nm_per_arcmin"], *cat.rigidity_range, "N·m/arcmin", cat.source,
+            "slope between 50 % and 100 % rated torque, input locked, mean over a mesh period"),
+        "lost_motion_arcmin": _check(
+            rep["lost_motion_arcmin"], None, cat.lost_motion_max, "arcmin", cat.source,
+            f"output rotation between ±{100 * cat.lost_motion_torque_fraction:g} % rated "
+            "torque (no friction: no hysteresis)"),
+        "loaded_pins_mean": _check(
+            rep["loaded_pins_mean"], g.n_pins / 4, g.n_pins / 2, "pins per disc",
+            "design bounds z_p/4 .. z_p/2 (see contact_checks)",
+            f"at rated load ({rep['rated_output_torque_nm']:.0f} N·m), min "
+            f"{rep['loaded_pins_min']}"),
+        "healthy_te_rms_arcsec": _check(
+            float(rig_rms.mean()), m.rms / 1.5, m.rms * 1.5, "arcsec", m.source,
+            f"as the measuring rig reads it: mean of {n_units} '{tolerances}' units (sd "
+            f"{rig_rms.std():.2f}) at {100 * te['load_fraction']:g} % rated load, output encoder "
+            f"{e_um:.1f} µm eccentric on a {RIG_ENCODER_RADIUS * 1e3:g} mm scale (the measured "
+            "order-1 line, by "
+            f"construction; the units' own order 1 is {o1.mean():.2f} arcsec)"),
+        "healthy_te_pp_arcsec": _check(
+            float(rig_pp.mean()), m.pp / 1.5, m.pp * 1.5, "arcsec", m.source,
+            f"peak-to-peak as the rig reads it, mean (sd {rig_pp.std():.2f})"),
+        "healthy_te_rms_without_order1_arcsec": _check(
+            rest, m.rms_without_order1 / 1.5, m.rms_without_order1 * 1.5, "arcsec", m.source,
+            "the reducer's own TE: √(rms² − a1²/2) per unit, mean; measured √(44² − 62²/2)"),
+        "reducer_te_rms_arcsec": _check(
+            float(rms.mean()), None, None, "arcsec", "computed (no reference)",
+            f"the reducer's own TE rms (no encoder), mean (sd {rms.std():.2f}); its order 1: "
+            f"{o1.mean():.2f} arcsec"),
+        "cycloid_orders_39_40_arcsec": _check(
+            te["geomean_39_40"], m.cycloid_range[0] / 2, m.cycloid_range[1] * 2, "arcsec",
+            m.source, f"geometric mean of the orders 39 ({te['mean']['order_39']:.2f}) and 40 "
+            f"({te['mean']['order_40']:.2f}) over the units; measured "
+            f"{m.cycloid_range[0]:g}-{m.cycloid_range[1]:g} each"),
+        "settings": {"reducer": reducer, "tolerances": tolerances, "n_units": n_units,
+                     "seed": seed, "n_angles": n_angles, "load_fraction": te["load_fraction"]},
+    }
+
+
+def format_contact_checks(checks: dict) -> str:
+    """A plain-text table of :func:`contact_checks`."""
+    s = checks["settings"]
+    lines = [f"contact model checks: {s['reducer']} preset, tolerances {s['tolerances']!r} "
+             f"({s['n_units']} healthy units)",
+             f"{'check':38s} {'model':>10s} {'range':>16s} {'verdict':>8s}"]
+    for key in CONTACT_CHECK_KEYS:
+        c = checks[key]
+        lo, hi = c["range"]
+        rng = ("-" if lo is None and hi is None else f"<= {hi:.3g}" if lo is None
+               else f">= {lo:.3g}" if hi is None else f"{lo:.3g}-{hi:.3g}")
+        verdict = "info" if lo is None and hi is None else "pass" if c["ok"] else "FAIL"
+        lines.append(f"{key:38s} {c['value']:10.3f} {rng:>16s} {verdict:>8s}")
+    lines += [f"- {key}: {checks[key]['note']}" for key in CONTACT_CHECK_KEYS]
+    return "\n".join(lines)

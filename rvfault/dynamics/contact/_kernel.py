@@ -1,0 +1,788 @@
+"""Compiled Newmark kernel of :mod:`rvfault.dynamics.contact.solver` (numba).
+
+Private: the arguments are the flattened arrays that :func:`~rvfault.dynamics.contact.solver.
+simulate_contact` prepares; the equations are those of :mod:`rvfault.dynamics.contact.model`
+and :mod:`rvfault.dynamics.contact.cycloid`, re-written here with scalar loops (the tests check
+this path against the numpy one through the scipy reference).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True, fastmath=True)
+def _disc_moment(s, s_prev, sd_prev, h, l, hp, kn, cn, ramp, out):
+    """Moment, its derivative in s, the pin count and the pins' tangent stiffness Σ k_n l²
+    of one disc at trial s (Newmark rate), over every pin, branch-free (the loop vectorises):
+    compression-only pins with the damping ramp of
+    :func:`rvfault.dynamics.contact.cycloid.pin_forces`."""
+    g2 = 2.0 / h
+    sd = g2 * (s - s_prev) - sd_prev
+    inv_r = 1.0 / ramp
+    M = 0.0
+    dM = 0.0
+    count = 0.0
+    kt = 0.0
+    for i in range(l.shape[0]):
+        li = l[i]
+        d = li * s - hp[i]
+        u = d * inv_r
+        w = min(u, 1.0)
+        f = kn * d + cn * li * sd * w
+        df = kn * li + cn * li * (g2 * w + (sd * li * inv_r if u < 1.0 else 0.0))
+        on = (d > 0.0) & (f > 0.0)
+        M += f * li if on else 0.0
+        dM += df * li if on else 0.0
+        count += 1.0 if on else 0.0
+        kt += kn * li * li if on else 0.0
+    out[0] = M
+    out[1] = dM
+    out[2] = count
+    out[3] = kt
+    return sd
+
+
+@njit(cache=True, fastmath=True)
+def _disc_mass(kt, tab_inv_dk, tab_c):
+    """Mass c [kg·m²] added along a disc's contact coordinate for the pins' tangent stiffness
+    kt: linear between the nodes ``i / tab_inv_dk`` (i = 0, 1, ...) of the table ``tab_c``
+    (:func:`rvfault.dynamics.contact.solver.disc_mass_table`), held beyond its end."""
+    n_t = tab_c.shape[0]
+    if n_t == 0:
+        return 0.0
+    x = kt * tab_inv_dk
+    i = int(x)
+    if i >= n_t - 1:
+        return tab_c[n_t - 1]
+    f = x - i
+    return tab_c[i] * (1.0 - f) + tab_c[i + 1] * f
+
+
+@njit(cache=True, fastmath=True)
+def _local_gap(r, k, i, jj, li, cphi, sphi, pin_gap, spall):
+    """Extra gap [m] of pin i on lobe jj of disc k from local faults (worn or missing pin,
+    lobe spall): :func:`rvfault.dynamics.defects.local_faults.local_gap` in scalar form."""
+    g = pin_gap[r, i, 0] if li > 0.0 else pin_gap[r, i, 1]
+    depth = spall[r, 4]
+    if depth > 0.0 and k == int(spall[r, 0]) and jj == int(spall[r, 1]):
+        d = math.atan2(sphi, cphi) - spall[r, 2]
+        d -= TWO_PI * math.floor(d / TWO_PI + 0.5)
+        ad = abs(d)
+        hw = spall[r, 3]
+        if ad < hw:
+            edge = spall[r, 5] * hw
+            if ad <= hw - edge:
+                g += depth
+            else:
+                g += depth * 0.5 * (1.0 + math.cos(math.pi * (ad - (hw - edge)) / edge))
+    return g
+
+
+@njit(cache=True, fastmath=True)
+def _pulse(th, start, brg_row, zp, ratio):
+    """Bearing-defect displacement [m] of one roller passage that started at input angle
+    ``start``: :func:`rvfault.dynamics.defects.local_faults.bearing_displacement` in scalar form."""
+    u = (th - start) / brg_row[6]
+    if u < 0.0 or u >= 1.0:
+        return 0.0
+    ri = brg_row[12]
+    ro = brg_row[13]
+    if u < ri:
+        sh = 0.5 * (1.0 - math.cos(math.pi * u / ri))
+    elif u > 1.0 - ro:
+        sh = 0.5 * (1.0 + math.cos(math.pi * (u - (1.0 - ro)) / ro))
+    else:
+        sh = 1.0
+    amp = brg_row[7]
+    if brg_row[8] == 1.0:
+        c = math.cos(brg_row[9] + zp * start / ratio)
+        amp *= max(c, 0.0) ** brg_row[10]
+    return amp * sh
+
+
+@njit(cache=True, fastmath=True)
+def _invert_small(A, out, work):
+    """out = A⁻¹ by Gauss-Jordan with partial pivoting (small matrices, no allocation)."""
+    m = A.shape[0]
+    for i in range(m):
+        for j in range(m):
+            work[i, j] = A[i, j]
+            out[i, j] = 1.0 if i == j else 0.0
+    for c in range(m):
+        p = c
+        for i in range(c + 1, m):
+            if abs(work[i, c]) > abs(work[p, c]):
+                p = i
+        if p != c:
+            for j in range(m):
+                t = work[c, j]
+                work[c, j] = work[p, j]
+                work[p, j] = t
+                t = out[c, j]
+                out[c, j] = out[p, j]
+                out[p, j] = t
+        d = work[c, c]
+        for j in range(m):
+            work[c, j] /= d
+            out[c, j] /= d
+        for i in range(m):
+            if i != c:
+                f = work[i, c]
+                if f != 0.0:
+                    for j in range(m):
+                        work[i, j] -= f * work[c, j]
+                        out[i, j] -= f * out[c, j]
+
+
+@njit(cache=True, fastmath=True)
+def _woodbury(kv, k_mean, Gaa, Gab, Gbb, Za, Zb, P, Pinv, Pwork, PG, W, H):
+    """Woodbury pieces of the mesh stiffnesses kv: P = (I + ΔK Gaa)⁻¹ ΔK, W, H (in place)."""
+    nc = P.shape[0]
+    n = W.shape[0]
+    nd = H.shape[0]
+    for i in range(nc):
+        for j in range(nc):
+            P[i, j] = (kv[i] - k_mean) * Gaa[i, j]
+        P[i, i] += 1.0
+    _invert_small(P, Pinv, Pwork)
+    for i in range(nc):
+        for j in range(nc):
+            P[i, j] = Pinv[i, j] * (kv[j] - k_mean)
+    for i in range(nc):
+        for k in range(nd):
+            acc = 0.0
+            for j in range(nc):
+                acc += P[i, j] * Gab[j, k]
+            PG[i, k] = acc
+    for i in range(n):
+        for k in range(nd):
+            acc = Zb[i, k]
+            for j in range(nc):
+                acc -= Za[i, j] * PG[j, k]
+            W[i, k] = acc
+    for k in range(nd):
+        for k2 in range(nd):
+            acc = Gbb[k, k2]
+            for j in range(nc):
+                acc -= Gab[j, k] * PG[j, k2]
+            H[k, k2] = acc
+
+
+@njit(cache=True, fastmath=True)
+def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
+                  k_mean, k_harm, mesh_ph, c_mesh,
+                  orb_vec, orb_k, orb_c, rot_vec, rot_k, rot_c, load_vec, motor_vec, k_mot, c_mot,
+                  ratio, zp, zg, z1, ecc, K1, alpha_p,
+                  drp, drrp, kn, cn, ramp,
+                  T, pin_err, lobe_err, disc_err, ecc_err, hole_err, main_err, sun_err, planet_err,
+                  q0, v0,
+                  out_mesh, out_mom, out_te, out_mot, out_pin, out_crank, out_sun, out_pins, out_x,
+                  out_plm, out_main, cmg, smg, x_slot, x_dofs,
+                  liftoff, pins_min, pins_sum, stats, mesh_nz, orb_nz, rot_nz,
+                  load_scale, accel, inertia_vec, pin_gap, spall, brg, brg_slip,
+                  crack, crack_s, crack_tab, tab_inv_dk, tab_c):
+    R = T.shape[0]
+    n = Mm.shape[0]
+    nc = Ua.shape[0]
+    nd = B.shape[0]
+    n_steps = theta.shape[0] - 1
+    n_h = k_harm.shape[0]
+    ic = n - 1                                         # carrier is the last coordinate
+    Gaa = Ua @ Za
+    Gab = Ua @ Zb
+    Gbb = B @ Zb
+    c_off = np.empty(nd)
+    s_off = np.empty(nd)
+    for k in range(nd):
+        c_off[k] = math.cos(TWO_PI * k / nd)
+        s_off[k] = math.sin(TWO_PI * k / nd)
+    c_crk = np.empty(nc)
+    s_crk = np.empty(nc)
+    c_mph = np.empty(nc)
+    s_mph = np.empty(nc)
+    for j in range(nc):
+        c_crk[j] = math.cos(TWO_PI * j / nc)
+        s_crk[j] = math.sin(TWO_PI * j / nc)
+        c_mph[j] = math.cos(TWO_PI * mesh_ph[j])
+        s_mph[j] = math.sin(TWO_PI * mesh_ph[j])
+    cg = np.empty(zp)
+    sg = np.empty(zp)
+    for i in range(zp):
+        cg[i] = math.cos(TWO_PI * i / zp)
+        sg[i] = math.sin(TWO_PI * i / zp)
+    # shared per step
+    l = np.empty((nd, zp))
+    gap = np.empty((nd, zp))
+    nx = np.empty((nd, zp))
+    ny = np.empty((nd, zp))
+    cr = np.empty((nd, zp))
+    ct = np.empty((nd, zp))
+    lobe = np.empty((nd, zp), dtype=np.int64)
+    cph = np.empty((nd, zp))
+    sph = np.empty((nd, zp))
+    cb = np.empty(nd)
+    sb = np.empty(nd)
+    cps = np.empty(nc)
+    sps = np.empty(nc)
+    kmesh = np.empty(nc)
+    P = np.empty((nc, nc))
+    Pinv = np.empty((nc, nc))
+    Pwork = np.empty((nc, nc))
+    PG = np.empty((nc, nd))
+    W = np.empty((n, nd))
+    y = np.empty(n)
+    qn = np.empty(n)
+    Jinv = np.empty((nd, nd))
+    Jwork = np.empty((nd, nd))
+    fres2 = np.empty(nd)
+    H = np.empty((nd, nd))
+    # a cracked tooth: that run's own mesh stiffness and Woodbury pieces while it meshes
+    kr = np.empty(nc)
+    Pr = np.empty((nc, nc))
+    Pinvr = np.empty((nc, nc))
+    Pworkr = np.empty((nc, nc))
+    PGr = np.empty((nc, nd))
+    Wr = np.empty((n, nd))
+    Hr = np.empty((nd, nd))
+    n_tab = crack_tab.shape[1]
+    # per run state
+    q = q0                                             # updated in place: the final state
+    v = v0
+    a = np.zeros((R, n))
+    s_old = np.zeros((R, nd))
+    sd_old = np.zeros((R, nd))
+    Mk = np.zeros((R, nd))
+    cnt = np.zeros((R, nd))
+    pins_min[:, :] = 1e9
+    # scratch
+    F = np.empty(n)
+    rhs = np.empty(n)
+    u1 = np.empty(n)
+    u2 = np.empty(n)
+    hp = np.empty((nd, zp))
+    eps_mesh = np.empty(nc)
+    eps_orb = np.empty((nc, nd))
+    eps_rot = np.empty((nc, nd))
+    ux = np.empty(nd)
+    uy = np.empty(nd)
+    cbuf = np.empty(4)
+    # disc-mass correction: c_k b_k b_kᵀ added to the mass (c_k follows the pins' stiffness)
+    cdm = np.zeros((R, nd))
+    sdd_old = np.zeros((R, nd))
+    Mtot = np.empty(nd)
+    ktl = np.zeros(nd)
+    MBt = Minv @ B.T
+    Gm = B @ MBt
+    zq = np.empty(nd)
+    s = np.empty(nd)
+    sd = np.empty(nd)
+    Md = np.empty(nd)
+    dMd = np.empty(nd)
+    Jf = np.empty((nd, nd))
+    fres = np.empty(nd)
+    ua = np.empty(nc)
+    tmp = np.empty(nc)
+    gv = np.empty(nd)
+    fp = np.zeros(nc)
+    Pxk = np.zeros(nd)
+    Pyk = np.zeros(nd)
+    # pin and lobe errors laid out pin-contiguous (the pin loops vectorise)
+    pe = np.empty((R, 3, zp))
+    le0 = np.empty((R, nd, zg))
+    le1 = np.empty((R, nd, zg))
+    for r in range(R):
+        for i in range(zp):
+            for c3 in range(3):
+                pe[r, c3, i] = pin_err[r, i, c3]
+        for k in range(nd):
+            for j in range(zg):
+                le0[r, k, j] = lobe_err[r, k, j, 0]
+                le1[r, k, j] = lobe_err[r, k, j, 1]
+    fpin = np.empty(zp)
+    # runs with a worn/missing pin or a spall: only they pay for the local gap per pin
+    loc = np.zeros(R, dtype=np.bool_)
+    for r in range(R):
+        loc[r] = spall[r, 4] > 0.0
+        for i in range(zp):
+            if pin_gap[r, i, 0] != 0.0 or pin_gap[r, i, 1] != 0.0:
+                loc[r] = True
+    # bearing defects: start angle and index of the current roller passage of each run
+    ev_s = np.empty(R)
+    ev_k = np.zeros(R, dtype=np.int64)
+    n_slip = brg_slip.shape[1]
+    for r in range(R):
+        ev_s[r] = brg[r, 11]
+    it_max = 0
+    it_sum = 0.0
+    fails = 0
+
+    for m in range(n_steps + 1):
+        th = theta[m]
+        th_h = th / ratio
+        b0 = -zg * th_h
+        cb0 = math.cos(b0)
+        sb0 = math.sin(b0)
+        cH = math.cos(th_h)
+        sH = math.sin(th_h)
+        cT = math.cos(th)
+        sT = math.sin(th)
+        for k in range(nd):                            # angle addition, no trig per disc
+            cb[k] = cb0 * c_off[k] - sb0 * s_off[k]
+            sb[k] = sb0 * c_off[k] + cb0 * s_off[k]
+        for j in range(nc):
+            cps[j] = cH * c_crk[j] - sH * s_crk[j]
+            sps[j] = sH * c_crk[j] + cH * s_crk[j]
+        tau = z1 * (th - th_h) / TWO_PI
+        ct1 = math.cos(TWO_PI * tau)
+        st1 = math.sin(TWO_PI * tau)
+        for j in range(nc):
+            # e^{i 2π (τ + γ_j)}, then its powers for the harmonics
+            cj = ct1 * c_mph[j] - st1 * s_mph[j]
+            sj = st1 * c_mph[j] + ct1 * s_mph[j]
+            cp_ = cj
+            sp_ = sj
+            kk = k_mean
+            for p in range(n_h):
+                kk += k_harm[p] * cp_
+                cn_ = cp_ * cj - sp_ * sj
+                sp_ = sp_ * cj + cp_ * sj
+                cp_ = cn_
+            kmesh[j] = kk
+        for k in range(nd):
+            for i in range(zp):
+                cphi = cb[k] * cg[i] + sb[k] * sg[i]
+                sphi = sb[k] * cg[i] - cb[k] * sg[i]
+                cph[k, i] = cphi
+                sph[k, i] = sphi
+                iS = 1.0 / math.sqrt(1.0 + K1 * K1 - 2.0 * K1 * cphi)
+                l[k, i] = ecc * zg * sphi * iS
+                gap[k, i] = drrp - drp * (1.0 - K1 * cphi) * iS
+                nx[k, i] = (K1 * cb[k] - cg[i]) * iS
+                ny[k, i] = (K1 * sb[k] - sg[i]) * iS
+                cr[k, i] = (K1 * cphi - 1.0) * iS
+                ct[k, i] = K1 * sphi * iS
+            # lobe facing pin i: x = z_g (γ_i − θ_d)/(2π) + k/n_d, rounded, modulo z_g
+            x0 = -zg * th_h / TWO_PI + k / nd + 0.5
+            x0 -= zg * math.floor(x0 / zg)
+            for i in range(zp):
+                jj = int(x0 + zg * i / zp)                 # in [0, 2 z_g)
+                if jj >= zg:
+                    jj -= zg
+                lobe[k, i] = jj
+        if m > 0:
+            # Woodbury pieces of this step's mesh stiffness (shared by the runs)
+            _woodbury(kmesh, k_mean, Gaa, Gab, Gbb, Za, Zb, P, Pinv, Pwork, PG, W, H)
+        for r in range(R):
+            # ---- mesh stiffness of this run (a cracked tooth in mesh lowers its mesh's)
+            cracked = False
+            for j in range(nc):
+                kr[j] = kmesh[j]
+            if crack[r, 0] > 0.0:
+                for j in range(nc):
+                    if crack[r, 1] >= 0.0 and j != int(crack[r, 1]):
+                        continue
+                    M_t = crack[r, 3]
+                    pos = tau + mesh_ph[j] + crack[r, 5] - crack[r, 2] - crack_s[r, j]
+                    pos -= M_t * math.floor(pos / M_t)
+                    if pos < crack[r, 4]:
+                        x = pos / crack[r, 4] * (n_tab - 1)
+                        i0 = min(int(x), n_tab - 2)
+                        fr_ = x - i0
+                        drop = crack_tab[r, i0] * (1.0 - fr_) + crack_tab[r, i0 + 1] * fr_
+                        kr[j] = kmesh[j] * (1.0 - drop)
+                        cracked = True
+            if cracked and m > 0:
+                _woodbury(kr, k_mean, Gaa, Gab, Gbb, Za, Zb, Pr, Pinvr, Pworkr, PGr, Wr, Hr)
+                Pu = Pr
+                Wu = Wr
+                Hu = Hr
+            else:
+                Pu = P
+                Wu = W
+                Hu = H
+            # ---- errors of this run at this step
+            mx = main_err[r, 0] * cH - main_err[r, 1] * sH
+            my = main_err[r, 0] * sH + main_err[r, 1] * cH
+            # bearing defect: a displacement pulse along the bearing's load direction
+            kind = int(brg[r, 0])
+            jb = int(brg[r, 1])
+            db = 0.0
+            if kind > 0:
+                while ev_s[r] + brg[r, 6] < th:
+                    ev_k[r] += 1
+                    ev_s[r] += brg[r, 4] * (1.0 + brg[r, 5] * brg_slip[r, ev_k[r] % n_slip])
+                db = _pulse(th, ev_s[r], brg[r], zp, ratio)
+                if kind == 1:
+                    sg_l = T[r] * load_scale[m]
+                    db *= abs(sg_l) ** brg[r, 14]
+                    db = db if sg_l > 0.0 else -db
+                else:
+                    mx += db * brg[r, 2]
+                    my += db * brg[r, 3]
+            for k in range(nd):
+                ux[k] = 0.0
+            for j in range(nc):
+                hr_ = hole_err[r, j, 0]
+                ht_ = hole_err[r, j, 1]
+                if kind == 1 and j == jb:
+                    hr_ += db * brg[r, 2]
+                    ht_ += db * brg[r, 3]
+                hx = hr_ * cps[j] - ht_ * sps[j]
+                hy = hr_ * sps[j] + ht_ * cps[j]
+                for k in range(nd):
+                    ex = ecc_err[r, j, k, 0] * cb0 + ecc_err[r, j, k, 1] * sb0
+                    ey = ecc_err[r, j, k, 0] * sb0 - ecc_err[r, j, k, 1] * cb0
+                    Dx = ex + hx + mx
+                    Dy = ey + hy + my
+                    eps_orb[j, k] = Dx * sb[k] - Dy * cb[k]
+                    eps_rot[j, k] = Dx * sps[j] - Dy * cps[j]
+                    ux[k] += (Dx * cb[k] + Dy * sb[k]) / nc
+                sx = sun_err[r, 0] * cT - sun_err[r, 1] * sT
+                sy = sun_err[r, 0] * sT + sun_err[r, 1] * cT
+                px = planet_err[r, j, 0] * cb0 + planet_err[r, j, 1] * sb0
+                py = planet_err[r, j, 0] * sb0 - planet_err[r, j, 1] * cb0
+                lx = -math.cos(alpha_p) * sps[j] + math.sin(alpha_p) * cps[j]
+                ly = math.cos(alpha_p) * cps[j] + math.sin(alpha_p) * sps[j]
+                eps_mesh[j] = (sx - hx - mx - px) * lx + (sy - hy - my - py) * ly
+            for k in range(nd):
+                rad = ux[k]
+                ux[k] = rad * cb[k] + disc_err[r, k, 0] * cH - disc_err[r, k, 1] * sH
+                uy[k] = rad * sb[k] + disc_err[r, k, 0] * sH + disc_err[r, k, 1] * cH
+                # gap of every pin: h_i = gap_i − e_i (errors projected on the pin normal)
+                uxk = ux[k]
+                uyk = uy[k]
+                for i in range(zp):
+                    jj = lobe[k, i]
+                    hp[k, i] = gap[k, i] - (pe[r, 0, i] * cr[k, i] + pe[r, 1, i] * ct[k, i]
+                                            + pe[r, 2, i] + le0[r, k, jj]
+                                            - l[k, i] * le1[r, k, jj]
+                                            - (uxk * nx[k, i] + uyk * ny[k, i]))
+                if loc[r]:
+                    for i in range(zp):
+                        hp[k, i] += _local_gap(r, k, i, lobe[k, i], l[k, i], cph[k, i],
+                                               sph[k, i], pin_gap, spall)
+            # load (its time history) and the rigid-body inertia load −Θ̈_in J ρ
+            for i in range(n):
+                F[i] = T[r] * load_scale[m] * load_vec[i] + accel[m] * inertia_vec[i]
+            # error forces −k ε a on the (sparse) element vectors
+            for k in range(nd):
+                wr = 0.0
+                for j in range(nc):
+                    wr -= rot_k[j] * eps_rot[j, k]
+                for p in range(rot_nz.shape[1]):
+                    F[rot_nz[k, p]] += wr * rot_vec[k, rot_nz[k, p]]
+            for j in range(nc):
+                w = -kr[j] * eps_mesh[j]
+                for p in range(mesh_nz.shape[1]):
+                    F[mesh_nz[j, p]] += w * Ua[j, mesh_nz[j, p]]
+                for k in range(nd):
+                    wo = -orb_k[j] * eps_orb[j, k]
+                    for p in range(orb_nz.shape[2]):
+                        F[orb_nz[j, k, p]] += wo * orb_vec[j, k, orb_nz[j, k, p]]
+            if m == 0:
+                # initial acceleration from the equations of motion
+                for k in range(nd):
+                    sk = 0.0
+                    sdk = 0.0
+                    for i in range(n):
+                        sk += B[k, i] * q[r, i]
+                        sdk += B[k, i] * v[r, i]
+                    # evaluate with the rate sdk: s_prev chosen so that the Newmark rate is sdk
+                    _disc_moment(sk, sk, -sdk, h, l[k], hp[k], kn, cn, ramp, cbuf)
+                    Mk[r, k] = cbuf[0]
+                    cnt[r, k] = cbuf[2]
+                    cdm[r, k] = _disc_mass(cbuf[3], tab_inv_dk, tab_c)
+                    s_old[r, k] = sk
+                    sd_old[r, k] = sdk
+                for i in range(n):
+                    acc = F[i]
+                    for j2 in range(n):
+                        acc -= K0[i, j2] * q[r, j2] + C[i, j2] * v[r, j2]
+                    for k in range(nd):
+                        acc -= B[k, i] * Mk[r, k]
+                    rhs[i] = acc
+                for j in range(nc):
+                    d = 0.0
+                    for i in range(n):
+                        d += Ua[j, i] * q[r, i]
+                    for i in range(n):
+                        rhs[i] -= (kr[j] - k_mean) * d * Ua[j, i]
+                for i in range(n):
+                    acc = 0.0
+                    for j2 in range(n):
+                        acc += Minv[i, j2] * rhs[j2]
+                    a[r, i] = acc
+                # (M + Bᵀ C B)⁻¹ = M⁻¹ − M⁻¹Bᵀ (I + C G)⁻¹ C B M⁻¹, G = B M⁻¹ Bᵀ
+                for k in range(nd):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += B[k, i] * a[r, i]
+                    zq[k] = cdm[r, k] * acc
+                    for k2 in range(nd):
+                        Jf[k, k2] = cdm[r, k] * Gm[k, k2]
+                    Jf[k, k] += 1.0
+                _invert_small(Jf, Jinv, Jwork)
+                for k in range(nd):
+                    acc = 0.0
+                    for k2 in range(nd):
+                        acc += Jinv[k, k2] * zq[k2]
+                    fres2[k] = acc
+                for i in range(n):
+                    acc = 0.0
+                    for k in range(nd):
+                        acc += MBt[i, k] * fres2[k]
+                    a[r, i] -= acc
+                for k in range(nd):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += B[k, i] * a[r, i]
+                    sdd_old[r, k] = acc
+            else:
+                # ---- Newmark step: A q = F + M(4/h² q + 4/h v + a) + C(2/h q + v)
+                for i in range(n):
+                    u1[i] = 4.0 / (h * h) * q[r, i] + 4.0 / h * v[r, i] + a[r, i]
+                    u2[i] = 2.0 / h * q[r, i] + v[r, i]
+                for i in range(n):
+                    acc = F[i]
+                    for j2 in range(n):
+                        acc += Mm[i, j2] * u1[j2] + C[i, j2] * u2[j2]
+                    rhs[i] = acc
+                for i in range(n):
+                    acc = 0.0
+                    for j2 in range(n):
+                        acc += A0inv[i, j2] * rhs[j2]
+                    y[i] = acc
+                for j in range(nc):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += Ua[j, i] * y[i]
+                    ua[j] = acc
+                for j in range(nc):
+                    acc = 0.0
+                    for j2 in range(nc):
+                        acc += Pu[j, j2] * ua[j2]
+                    tmp[j] = acc
+                for i in range(n):
+                    acc = 0.0
+                    for j in range(nc):
+                        acc += Za[i, j] * tmp[j]
+                    y[i] -= acc
+                for k in range(nd):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += B[k, i] * y[i]
+                    fres[k] = acc                      # s0
+                    s[k] = s_old[r, k] + h * sd_old[r, k]
+                converged = False
+                it = 0
+                while it < 80:
+                    it += 1
+                    for k in range(nd):
+                        sd[k] = _disc_moment(s[k], s_old[r, k], sd_old[r, k], h, l[k], hp[k],
+                                             kn, cn, ramp, cbuf)
+                        Md[k] = cbuf[0]
+                        dMd[k] = cbuf[1]
+                        cnt[r, k] = cbuf[2]
+                        kt_last = cbuf[3]
+                        # inertia c s̈ of the disc-mass correction (Newmark s̈, linear in s)
+                        ck = cdm[r, k]
+                        Md[k] += ck * (4.0 / (h * h) * (s[k] - s_old[r, k])
+                                       - 4.0 / h * sd_old[r, k] - sdd_old[r, k])
+                        dMd[k] += ck * 4.0 / (h * h)
+                        ktl[k] = kt_last
+                    # residual g = s + H M − s0 and Jacobian I + H diag(dM)
+                    step = 0.0
+                    scale = 0.0
+                    for k in range(nd):
+                        acc = s[k] - fres[k]
+                        for k2 in range(nd):
+                            acc += Hu[k, k2] * Md[k2]
+                            Jf[k, k2] = Hu[k, k2] * dMd[k2]
+                        Jf[k, k] += 1.0
+                        gv[k] = acc
+                    if nd == 2:
+                        det = Jf[0, 0] * Jf[1, 1] - Jf[0, 1] * Jf[1, 0]
+                        d0 = (Jf[1, 1] * gv[0] - Jf[0, 1] * gv[1]) / det
+                        d1 = (Jf[0, 0] * gv[1] - Jf[1, 0] * gv[0]) / det
+                        gv[0] = d0
+                        gv[1] = d1
+                    else:
+                        _invert_small(Jf, Jinv, Jwork)
+                        for k in range(nd):
+                            acc = 0.0
+                            for k2 in range(nd):
+                                acc += Jinv[k, k2] * gv[k2]
+                            fres2[k] = acc
+                        for k in range(nd):
+                            gv[k] = fres2[k]
+                    damp = 0.5 if it > 30 else 1.0
+                    for k in range(nd):
+                        s[k] -= damp * gv[k]
+                        step = max(step, abs(gv[k]))
+                        scale = max(scale, abs(s[k]))
+                    if step <= 1e-13 * scale + 1e-20:
+                        converged = True
+                        break
+                if not converged:
+                    fails += 1
+                # forces at the converged s: the last evaluation was at s + δ with |δ| <= 1e-13 |s|
+                # and M is piecewise linear, so its linear update is exact to rounding
+                for k in range(nd):
+                    sd[k] = 2.0 / h * (s[k] - s_old[r, k]) - sd_old[r, k]
+                    Mtot[k] = Md[k] - dMd[k] * damp * gv[k]
+                    sddn = (4.0 / (h * h) * (s[k] - s_old[r, k]) - 4.0 / h * sd_old[r, k]
+                            - sdd_old[r, k])
+                    Mk[r, k] = Mtot[k] - cdm[r, k] * sddn      # the pins' moment
+                    sdd_old[r, k] = sddn
+                    cdm[r, k] = _disc_mass(ktl[k], tab_inv_dk, tab_c)
+                it_max = max(it_max, it)
+                it_sum += it
+                for i in range(n):
+                    qn[i] = y[i]
+                for i in range(n):
+                    acc = 0.0
+                    for k in range(nd):
+                        acc += Wu[i, k] * Mtot[k]
+                    qn[i] -= acc
+                for i in range(n):
+                    an = 4.0 / (h * h) * (qn[i] - q[r, i]) - 4.0 / h * v[r, i] - a[r, i]
+                    v[r, i] += 0.5 * h * (a[r, i] + an)
+                    a[r, i] = an
+                    q[r, i] = qn[i]
+                for k in range(nd):
+                    s_old[r, k] = s[k]
+                    sd_old[r, k] = sd[k]
+                    if cnt[r, k] == 0:
+                        liftoff[r, k] += 1.0
+                    pins_sum[r, k] += cnt[r, k]
+                    if cnt[r, k] < pins_min[r, k]:
+                        pins_min[r, k] = cnt[r, k]
+            # ---- outputs
+            if m % substeps != 0:
+                continue
+            o = m // substeps
+            if (out_mesh.shape[0] > 0 or out_crank.shape[0] > 0 or out_sun.shape[0] > 0
+                    or out_main.shape[0] > 0):
+                for j in range(nc):
+                    dq = 0.0
+                    dv = 0.0
+                    for i in range(n):
+                        dq += Ua[j, i] * q[r, i]
+                        dv += Ua[j, i] * v[r, i]
+                    fp[j] = kr[j] * (dq + eps_mesh[j]) + c_mesh * dv
+                    if out_mesh.shape[0] > 0:
+                        out_mesh[r, j, o] = fp[j]
+            if out_mom.shape[0] > 0:
+                for k in range(nd):
+                    out_mom[r, k, o] = Mk[r, k]
+            if out_te.shape[0] > 0:
+                out_te[r, 0, o] = q[r, ic]
+            if out_mot.shape[0] > 0:
+                dq = 0.0
+                dv = 0.0
+                for i in range(n):
+                    dq += motor_vec[i] * q[r, i]
+                    dv += motor_vec[i] * v[r, i]
+                out_mot[r, 0, o] = k_mot * dq + c_mot * dv
+            if out_pins.shape[0] > 0:
+                for k in range(nd):
+                    out_pins[r, k, o] = cnt[r, k]
+            if out_x.shape[0] > 0:
+                # slots of angle, velocity, acceleration in out_x (−1: not stored), of the
+                # coordinates x_dofs
+                for p in range(x_dofs.shape[0]):
+                    i = x_dofs[p]
+                    if x_slot[0] >= 0:
+                        out_x[r, x_slot[0], p, o] = q[r, i]
+                    if x_slot[1] >= 0:
+                        out_x[r, x_slot[1], p, o] = v[r, i]
+                    if x_slot[2] >= 0:
+                        out_x[r, x_slot[2], p, o] = a[r, i]
+            n_mom = out_plm.shape[2]
+            if (out_pin.shape[0] > 0 or out_crank.shape[0] > 0 or out_plm.shape[0] > 0
+                    or out_main.shape[0] > 0):
+                for k in range(nd):
+                    Pxk[k] = 0.0
+                    Pyk[k] = 0.0
+                    sk = s_old[r, k]
+                    sdk = sd_old[r, k]
+                    px_ = 0.0
+                    py_ = 0.0
+                    for i in range(zp):
+                        li = l[k, i]
+                        d = li * sk - hp[k, i]
+                        f = kn * d + cn * li * sdk * min(1.0, d / ramp)
+                        f = f if (d > 0.0) & (f > 0.0) else 0.0
+                        fpin[i] = f
+                        px_ += f * nx[k, i]
+                        py_ += f * ny[k, i]
+                    Pxk[k] = px_
+                    Pyk[k] = py_
+                    for mm in range(n_mom if out_plm.shape[0] > 0 else 0):
+                        acc_c = 0.0
+                        acc_s = 0.0
+                        for i in range(zp):
+                            acc_c += fpin[i] * cmg[mm, i]
+                            acc_s += fpin[i] * smg[mm, i]
+                        out_plm[r, k, mm, 0, o] = acc_c
+                        out_plm[r, k, mm, 1, o] = acc_s
+                    if out_pin.shape[0] > 0:
+                        out_pin[r, k, 0, o] = -Pxk[k]
+                        out_pin[r, k, 1, o] = -Pyk[k]
+                if out_main.shape[0] > 0:
+                    # force balance of carrier, cranks and discs (their translational inertia
+                    # neglected): main bearings on the housing = Σ_k P_k + Σ_j F_pj l̂_j
+                    mbx = 0.0
+                    mby = 0.0
+                    for k in range(nd):
+                        mbx += Pxk[k]
+                        mby += Pyk[k]
+                    for j in range(nc):
+                        mbx += fp[j] * (-math.cos(alpha_p) * sps[j] + math.sin(alpha_p) * cps[j])
+                        mby += fp[j] * (math.cos(alpha_p) * cps[j] + math.sin(alpha_p) * sps[j])
+                    out_main[r, 0, o] = mbx
+                    out_main[r, 1, o] = mby
+                if out_crank.shape[0] > 0:
+                    for j in range(nc):
+                        lx = -math.cos(alpha_p) * sps[j] + math.sin(alpha_p) * cps[j]
+                        ly = math.cos(alpha_p) * cps[j] + math.sin(alpha_p) * sps[j]
+                        Rx = fp[j] * lx
+                        Ry = fp[j] * ly
+                        for k in range(nd):
+                            dq = 0.0
+                            dv = 0.0
+                            dqr = 0.0
+                            dvr = 0.0
+                            for i in range(n):
+                                dq += orb_vec[j, k, i] * q[r, i]
+                                dv += orb_vec[j, k, i] * v[r, i]
+                                dqr += rot_vec[k, i] * q[r, i]
+                                dvr += rot_vec[k, i] * v[r, i]
+                            fo = orb_k[j] * (dq + eps_orb[j, k]) + orb_c[j, k] * dv
+                            fr = rot_k[j] * (dqr + eps_rot[j, k]) + rot_c[j] * dvr
+                            # −f_orb ô_k + f_rot ŝ_j + (P_k·ê_k / N) ê_k
+                            prad = (Pxk[k] * cb[k] + Pyk[k] * sb[k]) / nc
+                            Rx += -fo * sb[k] + fr * (-sps[j]) + prad * cb[k]
+                            Ry += fo * cb[k] + fr * cps[j] + prad * sb[k]
+                        out_crank[r, j, 0, o] = Rx
+                        out_crank[r, j, 1, o] = Ry
+            if out_sun.shape[0] > 0:
+                sxr = 0.0
+                syr = 0.0
+                for j in range(nc):
+                    lx = -math.cos(alpha_p) * sps[j] + math.sin(alpha_p) * cps[j]
+                    ly = math.cos(alpha_p) * cps[j] + math.sin(alpha_p) * sps[j]
+                    sxr -= fp[j] * lx
+                    syr -= fp[j] * ly
+                out_sun[r, 0, o] = sxr
+                out_sun[r, 1, o] = syr
+    stats[0] = it_max
+    stats[1] = it_sum
+    stats[2] = fails
+    stats[3] = 0.0

@@ -1,0 +1,871 @@
+"""Time integration of the contact model: a compiled implicit Newmark solver and a scipy reference.
+
+:func:`simulate_contact` integrates the equations of :mod:`rvfault.dynamics.contact.model` for a
+batch of runs (one design, one input-angle history; loads and unit errors per run) with the
+trapezoidal (average-acceleration) Newmark scheme: implicit, second order, unconditionally stable,
+no numerical damping. Why this scheme and how it is made fast:
+
+* **Stiff, lightly damped, piecewise linear.** The crank masses and the sun have modes of
+  33-56 kHz that the excitation (below a few kHz) hardly moves; an explicit step would have to
+  resolve them (RK4: 6 µs), an implicit one does not. Average acceleration keeps the energy of
+  the slow modes (no artificial damping). The default step is ``h = 25 µs`` (two steps per
+  20 kHz output sample); the period error ``(ωh)²/12`` of the well-resolved modes (the 833 Hz
+  carrier-disc mode) is removed by a modal mass correction (:func:`corrected_mass`), which
+  leaves the stiffness, hence every static and quasi-static response, unchanged; the disc
+  modes, whose frequency follows the number of loaded pins, keep their period through a mass
+  along each disc's contact coordinate that follows the pins' tangent stiffness step by step
+  (:func:`disc_mass_table`).
+* **Only two nonlinear coordinates.** All pins of disc k act through one scalar
+  ``s_k = b_k·q``; the rest of the model is linear. Each step eliminates the linear part exactly
+  and solves a 2-unknown Newton problem ``s + H M(s) = s₀`` whose function is piecewise linear
+  in s (the active pins change at the kinks), so Newton ends after 2-4 iterations, with the
+  active set of every pin resolved inside the step.
+* **Low-rank updates of one factorisation.** The effective matrix
+  ``A = 4J/h² + 2C/h + K_L(τ)`` differs from its mean by the three mesh-stiffness terms
+  ``Δk_j(τ) a_j a_jᵀ``; ``A₀⁻¹`` is computed once and the step uses the Woodbury identity with a
+  3×3 capacitance matrix (then 2×2 for the discs). A step costs a few thousand flops.
+* **Compiled, batched, decimated.** The kernel (numba, ``cache=True``) loops over runs inside
+  each step (the pin geometry and the mesh stiffness, functions of the rigid angles only, are
+  computed once per step for the batch) and writes only the output samples, at the requested
+  rate, and of the state histories only the coordinates asked for (``dofs``). Every pin's gap
+  and force are computed branch-free for every pin (compression-only by a mask), so those loops
+  vectorise: that made the step 1.4x faster than skipping the pins out of reach (measured in
+  16-run batches of the rv81 benchmark units: 1.25 -> 0.88 µs per run and step with the
+  generation's outputs).
+* **Angles, not time.** Every coefficient is a function of the rigid angles given by the input
+  angle history Θ_in(t) (a callable; constant speed by default), so a speed profile can be
+  plugged in, with the rigid-body inertia load ``−Θ̈_in J ρ`` of a varying speed
+  (:func:`~rvfault.dynamics.contact.model.rigid_body_mode`) and a load history ``load_scale(t)``.
+
+**Local faults** (:mod:`rvfault.dynamics.defects.local_faults`, carried by
+:class:`~rvfault.dynamics.defects.unit_errors.UnitErrors`): a worn or missing pin and a lobe spall are
+extra gaps in the pin terms; a bearing
+defect is a displacement pulse train of a crank bore or of the carrier axis in the error
+projections, its strikes followed in the input angle (a speed profile moves them); a cracked
+tooth lowers one run's mesh stiffness while it meshes, and only that run, at those steps, gets
+its own Woodbury pieces (the shared ones serve every other run: measured 25-30 run-seconds per
+CPU-second in batches of 16 with and without cracked runs). Impacts (a bearing strike's fall,
+a crack's stiffness change) ring the 5-11 kHz modes, which the default step does not follow:
+measured over 4 ms around a strike or an engagement, the dynamic part of the sun-planet force
+is 100 % off at 25 µs (23-38 % after a 4 kHz low-pass), 2-4 % at 6.25 µs and within 1 % at
+1.6-3.1 µs; disc moments 12-15 %, 0.2 %, 0.05 %; the TE 0.2-2.5 %, 0.03 %, 0.01 %. The local
+scenarios therefore set ``solver_max_step_us = 6.25``.
+
+:func:`simulate_contact_reference` integrates the same equations (a pure numpy right-hand side
+built from :mod:`rvfault.dynamics.contact.model`, written independently of the kernel) with
+``scipy.integrate.solve_ivp`` (Radau with the analytic Jacobian, or LSODA; rtol 1e-9). The
+right-hand side is continuous (forces are continuous at touch-down thanks to the damping ramp),
+its derivative jumps where a pin engages or lifts off: the error control of the adaptive step
+shortens the steps around every such kink, so no event location is needed for the tolerance
+asked; ``max_step`` is additionally bounded to 1/8 of the cycloid-mesh period so that no pin
+engagement can be stepped over. (Measured: LSODA at rtol 1e-9 and 1e-10 and Radau at 1e-9 agree
+to 2e-8 on the dynamic sun-planet force during a lift-off episode.)
+
+Measured (paper reducer, 10 ms from a settled state, :func:`rvfault.dynamics.checks.timing.
+settled_comparison`; relative rms error of the dynamic parts): 2 µm errors of every kind at
+rated load: sun-planet force 0.26 %, disc moments 0.04 %, TE 0.06 %. A lift-off episode (150 µm
+pin-hole error, 25 % load, one disc off the pins 44 % of the window): disc moments 8e-5, TE 7e-6,
+sun-planet force 5.7 % of its dynamic part, which is only 5.6e-4 of the force and rings in the
+5-11 kHz modes of the free disc; ``liftoff_substeps=16`` brings it to 0.30 %. rv81 over the
+benchmark dataset's kinds of unit (every class healthy, 3x and 10x, 25 and 100 % load, its
+20,480 Hz grid: ``benchmarks/contact_accuracy.py``): every channel within 0.92 % below 4.1 kHz,
+full band up to 2.85 % (disc moments; ``substeps=8``: 0.10 %); lift-off episodes of its units
+within 0.51 % (``benchmarks/liftoff_accuracy.py``). Speed: 36 simulated run-seconds per
+CPU-second on the force channels in batches of 16 (31 with 8, 17 with 1), 18,200-20,000 times
+the reference (``rvfault bench``). The first call compiles the kernel
+(20-25 s, then cached on disk).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..._checks import check_array_bytes
+from ...errors import ParameterError, SolverError
+from .model import (ContactSystem, ErrorArrays, contact_system, disc_moments,
+                            element_errors, error_force, pack_errors, pin_terms,
+                            rigid_body_mode, run_mesh_stiffness)
+from .cycloid import rigid_angles
+
+__all__ = ["ContactResult", "simulate_contact", "simulate_contact_reference",
+           "constant_speed", "CONTACT_CHANNELS", "compile_kernel"]
+
+#: Output channel groups of :class:`ContactResult`.
+CONTACT_CHANNELS = ("mesh_force", "cycloid_moment", "transmission_error", "motor_torque",
+                    "pin_force_resultant", "pin_load_moments", "crank_bearing",
+                    "main_bearing_force", "sun_reaction", "loaded_pins",
+                    "angle", "velocity", "acceleration")
+#: Older names accepted in ``channels`` (same arrays).
+CHANNEL_ALIASES = {"pin_force": "pin_force_resultant", "main_bearing": "main_bearing_force"}
+#: Highest order M of the pin-load Fourier moments (:attr:`ContactResult.pin_load_moments`).
+PIN_MOMENT_ORDER = 3
+#: The force channels (what the bench times).
+#: Modes with ω h/2 below this get the period correction (:func:`corrected_mass`).
+PERIOD_CORRECTION_MAX = 0.3
+FORCE_CHANNELS = ("mesh_force", "cycloid_moment", "transmission_error", "motor_torque")
+
+
+def constant_speed(input_speed: float):
+    """Input angle history Θ_in(t) = ω t [rad] for a constant speed ω [rad/s]."""
+    if not (isinstance(input_speed, (int, float)) and math.isfinite(input_speed)
+            and input_speed > 0):
+        raise ParameterError("input_speed", f"must be a finite speed > 0 rad/s, got "
+                             f"{input_speed!r}", "give the motor speed in rad/s")
+
+    def angle(t):
+        return input_speed * np.asarray(t, dtype=float)
+
+    angle.acceleration = lambda t: np.zeros(np.shape(t))     # exactly: no inertia load
+    return angle
+
+
+def _history(what, fn, t, default):
+    """Evaluate a callable time history on ``t``; finite values of t's shape, or a clear error."""
+    if fn is None:
+        return np.full(t.shape, float(default))
+    try:
+        x = np.asarray(fn(t), dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(what, f"could not be evaluated on an array of times ({exc})",
+                             "give a vectorised callable of t [s]") from None
+    if x.shape != t.shape or not np.all(np.isfinite(x)):
+        raise ParameterError(what, "must return finite values of the shape of t",
+                             "give a vectorised callable of t [s], e.g. lambda t: 0 * t + 1")
+    return np.ascontiguousarray(x)
+
+
+def _second_difference(theta, h):
+    """Θ̈ on the step grid by central differences (one-sided, second order, at the ends)."""
+    a = np.zeros_like(theta)
+    if theta.size >= 4:
+        a[1:-1] = (theta[2:] - 2 * theta[1:-1] + theta[:-2]) / h ** 2
+        a[0] = (2 * theta[0] - 5 * theta[1] + 4 * theta[2] - theta[3]) / h ** 2
+        a[-1] = (2 * theta[-1] - 5 * theta[-2] + 4 * theta[-3] - theta[-4]) / h ** 2
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class ContactResult:
+    """Time histories and per-run summaries of a batch; arrays (run, channel..., time).
+
+    Channel groups not requested are ``None``. Names and shapes follow
+    :class:`rvfault.dynamics.linear.solver.SimulationResult` where it has the channel.
+
+    Attributes
+    ----------
+    t : ndarray (n_t,)
+        Time [s].
+    fs : float
+        Sampling rate [Hz].
+    dof_names : tuple of str
+    mesh_force : ndarray (R, N, n_t)
+        Sun-planet mesh forces [N] (positive in compression).
+    cycloid_moment : ndarray (R, n_d, n_t)
+        Moment of the pins on each disc Σ F_i l_i [N·m].
+    transmission_error : ndarray (R, 1, n_t)
+        Carrier deviation from the rigid kinematics [rad].
+    motor_torque : ndarray (R, 1, n_t)
+        Torque of the speed-held motor on the input shaft [N·m].
+    pin_force_resultant : ndarray (R, n_d, 2, n_t)
+        Resultant force of disc k's pin contacts on the housing, x and y, housing frame [N]
+        (each pin's force along its contact normal).
+    pin_load_moments : ndarray (R, n_d, M+1, 2, n_t)
+        Angular Fourier moments of the pins' normal forces on the housing, m = 0..M (M = 3):
+        ``[Σ_i F_ki cos(m γ_i), Σ_i F_ki sin(m γ_i)]`` with γ_i = 2πi/z_p [N].
+    crank_bearing : ndarray (R, N, 2, n_t)
+        Force crank j's support bearings put on the carrier, housing frame [N] (an estimate from
+        the torsional elements' forces along their directions, the sun-planet force and an equal
+        share of each disc's radial pin force; the torsional model has no bearing coordinates).
+    main_bearing_force : ndarray (R, 2, n_t)
+        Force of the carrier on the housing through the main bearings, housing frame [N], from
+        the force balance of carrier, cranks and discs (translational inertia neglected):
+        ``Σ_k P_k + Σ_j F_pj l̂_j`` (pins' resultant on the discs plus the sun's forces on the
+        planets); with the pins' resultant on the housing and the sun's bearing reaction the
+        housing is in balance.
+    sun_reaction : ndarray (R, 2, n_t)
+        Force of the planets on the sun, carried by the input bearings [N].
+    loaded_pins : ndarray (R, n_d, n_t)
+        Pins in contact on each disc.
+    angle, velocity, acceleration : ndarray (R, n, n_t)
+        Coordinates [rad], [rad/s], [rad/s²] (of ``dof_names``: all, or those asked for).
+    liftoff_fraction : ndarray (R, n_d)
+        Fraction of the steps in which disc k has no pin in contact.
+    loaded_pins_min, loaded_pins_mean : ndarray (R, n_d)
+        Pins in contact over the steps (after the first).
+    final_state : tuple of ndarray (R, n), optional
+        Coordinates [rad] and rates [rad/s] at the last sample (to continue a run, or to start
+        the reference from a settled state).
+    meta : dict
+    """
+
+    t: np.ndarray
+    fs: float
+    dof_names: tuple
+    mesh_force: np.ndarray | None = None
+    cycloid_moment: np.ndarray | None = None
+    transmission_error: np.ndarray | None = None
+    motor_torque: np.ndarray | None = None
+    pin_force_resultant: np.ndarray | None = None
+    pin_load_moments: np.ndarray | None = None
+    crank_bearing: np.ndarray | None = None
+    main_bearing_force: np.ndarray | None = None
+    sun_reaction: np.ndarray | None = None
+    loaded_pins: np.ndarray | None = None
+    angle: np.ndarray | None = None
+    velocity: np.ndarray | None = None
+    acceleration: np.ndarray | None = None
+    liftoff_fraction: np.ndarray | None = None
+    loaded_pins_min: np.ndarray | None = None
+    loaded_pins_mean: np.ndarray | None = None
+    final_state: tuple | None = None
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def main_bearing(self):
+        """Alias of :attr:`main_bearing_force`."""
+        return self.main_bearing_force
+
+    @property
+    def pin_force(self):
+        """Alias of :attr:`pin_force_resultant`."""
+        return self.pin_force_resultant
+
+    def summaries(self, run: int = 0) -> dict:
+        """Per-run summary values (lift-off fraction and loaded pins of each disc)."""
+        out = {}
+        for k in range(self.liftoff_fraction.shape[1]):
+            out[f"disc{k + 1}_liftoff_fraction"] = float(self.liftoff_fraction[run, k])
+            out[f"disc{k + 1}_loaded_pins_min"] = int(self.loaded_pins_min[run, k])
+            out[f"disc{k + 1}_loaded_pins_mean"] = float(self.loaded_pins_mean[run, k])
+        return out
+
+
+# --------------------------------------------------------------------------- kernel
+
+_KERNEL = None
+
+
+def compile_kernel():
+    """The compiled Newmark kernel (numba, cached on disk after the first compilation)."""
+    global _KERNEL
+    if _KERNEL is None:
+        from ._kernel import newmark_batch
+        _KERNEL = newmark_batch
+    return _KERNEL
+
+
+def _nonzeros(vectors):
+    """Indices of the non-zero entries of each vector (last axis), padded with a zero entry."""
+    v = np.asarray(vectors)
+    flat = v.reshape(-1, v.shape[-1])
+    width = max(int(np.count_nonzero(flat, axis=1).max()), 1)
+    idx = np.zeros((flat.shape[0], width), dtype=np.int64)
+    for row, vec in enumerate(flat):
+        nz = np.flatnonzero(vec)
+        idx[row, :len(nz)] = nz
+        idx[row, len(nz):] = np.flatnonzero(vec == 0)[0]     # adds w·0
+    return idx.reshape(v.shape[:-1] + (width,))
+
+
+def _check(duration, fs, substeps):
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ParameterError("duration", f"must be a positive time [s], got {duration!r}",
+                             "give the simulated time in seconds")
+    if not (isinstance(fs, (int, float)) and math.isfinite(fs) and fs > 0):
+        raise ParameterError("fs", f"must be a positive sampling rate [Hz], got {fs!r}",
+                             "give e.g. fs=20000")
+    if not (isinstance(substeps, int) and substeps >= 1):
+        raise ParameterError("substeps", f"must be an integer >= 1, got {substeps!r}",
+                             "give the Newmark steps per output sample, e.g. 1 or 2")
+
+
+def _batch(system, input_torque, errors):
+    err = errors if isinstance(errors, ErrorArrays) else pack_errors(errors, system.geometry)
+    T = np.atleast_1d(np.asarray(input_torque, dtype=float))
+    if T.size == 1 and err.n_runs > 1:
+        T = np.full(err.n_runs, float(T[0]))
+    if err.n_runs == 1 and T.size > 1:
+        err = ErrorArrays(**{f: np.repeat(getattr(err, f), T.size, axis=0)
+                             for f in err.__dataclass_fields__})
+    if T.size != err.n_runs:
+        raise ParameterError("input_torque", f"{T.size} loads for {err.n_runs} units",
+                             "give one load per unit, or one for all")
+    if not np.all(np.isfinite(T)) or np.any(T == 0):
+        raise ParameterError("input_torque", "loads must be finite and non-zero [N·m]",
+                             "give T_in in N·m (the contact needs a load)")
+    return T, err
+
+
+def initial_states(system: ContactSystem, input_torque, err: ErrorArrays, angle_of_t, h):
+    """Quasi-static start: q₀ from the static solver at Θ(0), q̇₀ by a central difference."""
+    from .model import static_coordinates
+
+    th = np.asarray(angle_of_t(np.array([-h, 0.0, h])), dtype=float)
+    q = static_coordinates(system, input_torque, th, err)                       # (R, 3, n)
+    return q[:, 1].copy(), (q[:, 2] - q[:, 0]) / (2 * h)
+
+
+@functools.lru_cache(maxsize=64)
+def _nominal_stage(system: ContactSystem, input_torque: float | None = None) -> float:
+    from .model import stage_stiffness
+
+    return stage_stiffness(system, input_torque, n_angles=4)
+
+
+def corrected_mass(system: ContactSystem, h: float, x_max: float = PERIOD_CORRECTION_MAX,
+                   input_torque: float | None = None) -> np.ndarray:
+    """Mass matrix with the trapezoidal rule's period error removed for each mode [kg·m²].
+
+    The average-acceleration scheme turns a mode of frequency ω into one of frequency
+    ``(2/h) arctan(ωh/2)`` (a period elongation of about ``(ωh)²/12``). Scaling the modal mass
+    of mode i by ``μ_i = (ω_i h/2)² / tan²(ω_i h/2)`` makes its discrete frequency ω_i again.
+    Modes are those of the nominal system (the pins' tangent stiffness at ``input_torque``,
+    default the paper's rated 10.337 N·m, :func:`rvfault.dynamics.contact.model.stage_stiffness`;
+    :func:`simulate_contact` uses the median load of its batch); the
+    stiffness is untouched, so static and quasi-static responses are unchanged,
+    and ``μ_i → 1`` as ``h → 0`` (the scheme stays consistent and unconditionally stable).
+    Only the well-resolved modes, ``ω_i h/2 < x_max`` (default 0.3: below 0.095/h Hz, the
+    833 Hz mode at h = 25 µs), are corrected: for the paper reducer the higher ones (input shaft
+    and planets, 5-11 kHz) change their frequency with the mesh stiffness, and correcting them
+    for the nominal system made the sun-planet force less accurate against the scipy reference
+    (measured: 0.98 % with 0.6 instead of 0.26 % with 0.3, settled start). For a stiffer stage
+    (the rv81 preset: disc modes at 6.5-7 kHz) 0.57 is better (``benchmarks/
+    period_correction.py``), and its disc modes away from the nominal pin stiffness are kept
+    right by :func:`disc_mass_table`.
+    """
+    import scipy.linalg
+
+    J = system.J
+    B = system.disc_vectors
+    K = system.K_lin + _nominal_stage(system, input_torque) * B.T @ B
+    w2, phi = scipy.linalg.eigh(K, np.diag(J))           # phiᵀ M phi = I
+    x = 0.5 * h * np.sqrt(np.maximum(w2, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mu = np.where((x > 1e-8) & (x < x_max), (x / np.tan(x)) ** 2, 1.0)
+    Mphi = J[:, None] * phi
+    return (Mphi * mu) @ Mphi.T
+
+
+#: Nodes of the disc-mass table (:func:`disc_mass_table`): tangent stiffnesses of one disc's
+#: pins from 0 to this multiple of the nominal one ...
+DISC_TABLE_RANGE = 3.0
+#: ... on this many equally spaced nodes (the kernel interpolates without a logarithm).
+DISC_TABLE_NODES = 61
+#: The disc modes are corrected while their ω h/2 stays below this (above it the trapezoidal
+#: rule's period error is too large for a mass along the contact coordinate to remove).
+DISC_CORRECTION_MAX = 0.75
+#: Disc modes are the n_d modes below that limit with the largest share of their strain energy
+#: in the pins, at least this share (else the node has none and keeps c = 0).
+DISC_MODE_SHARE = 0.3
+#: ... and a node keeps its c only if the disc modes' period error with it is below this (a mass
+#: along the contact coordinate fixes the disc modes only where they are nearly pure disc-on-pin
+#: modes: rv81 0.16 % at worst; the paper reducer's disc modes share their motion with
+#: mesh-sensitive planet modes, the best c leaves 1.6 % and made the sun-planet force worse,
+#: measured 1.03-1.94 % -> 1.52-2.20 %, so its table stays zero).
+DISC_CORRECTION_TOL = 5e-3
+
+
+@functools.lru_cache(maxsize=64)
+def disc_mass_table(system: ContactSystem, h: float, x_max: float = PERIOD_CORRECTION_MAX,
+                    input_torque: float | None = None):
+    """Mass along each disc's contact coordinate that keeps the disc modes' period right [kg·m²].
+
+    :func:`corrected_mass` fixes the modes of the nominal system, whose disc modes (the discs
+    rotating on the pins) are those of the nominal pin stiffness. The pins' tangent stiffness
+    ``k_t = Σ_active k_n l²`` of a disc varies in a run by a factor of several (3 loaded pins
+    instead of 7 at light load, a few pins carrying a faulted disc), and with it the disc modes
+    (rv81: 6.5 kHz at the nominal 25 % load, 3.3 kHz at 0.15 k_t): a correction made for the
+    nominal modes is then wrong for them (measured: the sun-planet force 2.3 % off in the
+    recorded band where a faulted disc comes down to one pin). The solver therefore adds the mass
+    ``c_k b_k b_kᵀ`` along disc k's contact coordinate ``s_k = b_k·q``, with ``c_k = c(k_t,k)``
+    from the last step; it enters the 2-unknown Newton problem as the inertia force
+    ``c_k s̈_k`` (no refactorisation). ``c(k_t)`` is chosen at each node so that the discrete
+    frequencies ``(2/h) arctan(ω̃ h/2)`` of the disc modes of ``(K_L + k_t Bᵀ B, M̃ + c Bᵀ B)``
+    equal the true ones (``M̃``: :func:`corrected_mass`); disc modes are the n_d modes below
+    :data:`DISC_CORRECTION_MAX` with the largest share (at least :data:`DISC_MODE_SHARE`) of
+    their strain energy in the pins. A node is accepted where some c halves their period error
+    and leaves less than :data:`DISC_CORRECTION_TOL`; the others (k_t = 0, where a free disc has
+    no disc mode, and stiffnesses whose disc modes are too fast to correct) take the accepted
+    neighbours' values, held beyond the accepted range, so that c is continuous in k_t. With no
+    accepted node c = 0 throughout (the paper reducer). The stiffness is untouched (static
+    responses unchanged) and ``c → 0`` with ``h → 0``.
+
+    Returns
+    -------
+    kt : ndarray
+        Tangent-stiffness nodes [N·m/rad], equally spaced from 0 to ``DISC_TABLE_RANGE`` times
+        the nominal stage stiffness at ``input_torque``.
+    c : ndarray
+        Mass c at each node [kg·m²] (``c > −0.9 m_s``, ``m_s = 1/(b M⁻¹ bᵀ)``: the mass
+        stays positive definite).
+    period_error : ndarray
+        Largest relative period error of the disc modes at each node, with c where the node
+        was accepted, else without (NaN: no disc mode), for the record.
+
+    Examples
+    --------
+    >>> from rvfault.dynamics.presets import get_preset
+    >>> p = get_preset("rv81")
+    >>> s = contact_system(p.design, p.stage)
+    >>> kt, c, err = disc_mass_table(s, 1 / 40960, p.period_correction,
+    ...                               0.25 * p.rated_input_torque)
+    >>> bool(np.nanmax(err[kt < kt[-1] / 3]) < 2e-3)          # up to the nominal k_t
+    True
+    """
+    import scipy.linalg
+    import scipy.optimize
+
+    J = system.J
+    B = system.disc_vectors
+    nd = B.shape[0]
+    Mm = corrected_mass(system, h, x_max, input_torque) if x_max > 0 else np.diag(J)
+    m_s = float((1.0 / np.einsum("ki,i,ki->k", B, 1.0 / J, B)).min())
+    kt_nom = _nominal_stage(system, input_torque)
+    kts = kt_nom * np.linspace(0.0, DISC_TABLE_RANGE, DISC_TABLE_NODES)
+    cs = np.zeros_like(kts)
+    errs = np.full_like(kts, np.nan)
+    ok = np.zeros(kts.size, dtype=bool)
+    BtB = B.T @ B
+    for g, kt in enumerate(kts):
+        if g == 0:
+            continue
+        K = system.K_lin + kt * BtB
+        w2, phi = scipy.linalg.eigh(K, np.diag(J))
+        w = np.sqrt(np.maximum(w2, 0.0))
+        share = kt * ((B @ phi) ** 2).sum(axis=0) / np.maximum(w2, 1e-300)
+        share[0.5 * h * w >= DISC_CORRECTION_MAX] = 0.0
+        idx = np.argsort(-share)[:nd]
+        if share[idx].min() < DISC_MODE_SHARE:
+            continue
+
+        def period_error(c):
+            w2c, phic = scipy.linalg.eigh(K, Mm + c * BtB)
+            wc = np.sqrt(np.maximum(w2c, 0.0))
+            overlap = np.abs((phi[:, idx] * J[:, None]).T @ phic)
+            wd = (2.0 / h) * np.arctan(0.5 * h * wc[np.argmax(overlap, axis=1)])
+            return float(np.max(np.abs(wd / w[idx] - 1.0)))
+
+        e0 = period_error(0.0)
+        errs[g] = e0
+        best = scipy.optimize.minimize_scalar(period_error, bounds=(-0.9 * m_s, 3.0 * m_s),
+                                              method="bounded",
+                                              options={"xatol": 1e-5 * m_s})
+        if best.fun < min(0.5 * e0, DISC_CORRECTION_TOL):
+            cs[g], errs[g] = best.x, best.fun
+            ok[g] = True
+    if ok.any():
+        # c continuous in k_t: the other nodes (k_t = 0, the ends) take the accepted
+        # neighbours' values, held beyond the accepted range
+        cs = np.interp(kts, kts[ok], cs[ok])
+    for a in (kts, cs, errs):                  # cached: shared by every caller
+        a.flags.writeable = False
+    return kts, cs, errs
+
+
+def _reference_rhs(system: ContactSystem, T_in: float, err: ErrorArrays, angle_of_t,
+                   load_scale=None, acceleration=None):
+    """ẋ = f(t, x) of the contact model in numpy (the reference path) and its Jacobian."""
+    n = system.n_dof
+    J = system.J
+    B = system.disc_vectors
+    Ua = system.mesh_vectors
+    load = T_in * system.load_vector
+    inertia = -J * rigid_body_mode(system)
+
+    def parts(t, x):
+        th = np.array([float(angle_of_t(t))])
+        sc = 1.0 if load_scale is None else float(load_scale(t))
+        elem = element_errors(system, err, th, load=np.array([T_in * sc]))
+        k_mesh = run_mesh_stiffness(system, err, 0, elem["angles"].mesh_phase)[:, 0]
+        F = load * sc
+        if acceleration is not None:
+            F = F + float(acceleration(t)) * inertia
+        F = F + error_force(system, elem, k_mesh[:, None])[0, :, 0]
+        l, h, _ = pin_terms(system, err, None, elem)
+        q, v = x[:n], x[n:]
+        s, sd = B @ q, B @ v
+        f, M, Kt = disc_moments(system, s, sd, l[:, 0], h[0, :, 0])
+        Kq = system.K_lin @ q + ((k_mesh - system.mesh_mean) * (Ua @ q)) @ Ua
+        return F, Kq, M, k_mesh, l[:, 0], h[0, :, 0], s, sd
+
+    def rhs(t, x):
+        F, Kq, M, *_ = parts(t, x)
+        acc = (F - Kq - system.C_lin @ x[n:] - B.T @ M) / J
+        return np.concatenate([x[n:], acc])
+
+    def jac(t, x):
+        F, Kq, M, k_mesh, l, h, s, sd = parts(t, x)
+        st = system.stage
+        delta = l * s[:, None] - h
+        on = delta > 0
+        ramp = np.clip(delta / st.damping_ramp, 0, 1)
+        force = st.pin_stiffness * delta + st.pin_damping * l * sd[:, None] * ramp
+        act = on & (force > 0)
+        dkd = np.where(act, st.pin_stiffness * l * l
+                       + np.where(delta < st.damping_ramp,
+                                  st.pin_damping * l * sd[:, None] * l / st.damping_ramp, 0.0),
+                       0.0).sum(axis=1)
+        dcd = np.where(act, st.pin_damping * l * l * ramp, 0.0).sum(axis=1)
+        K = system.K_lin + np.einsum("j,ja,jb->ab", k_mesh - system.mesh_mean, Ua, Ua)
+        K = K + np.einsum("k,ka,kb->ab", dkd, B, B)
+        C = system.C_lin + np.einsum("k,ka,kb->ab", dcd, B, B)
+        Jm = np.zeros((2 * n, 2 * n))
+        Jm[:n, n:] = np.eye(n)
+        Jm[n:, :n] = -K / J[:, None]
+        Jm[n:, n:] = -C / J[:, None]
+        return Jm
+
+    return rhs, jac
+
+
+def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
+                     duration: float = 1.0, fs: float = 20000.0, input_angle=None,
+                     input_speed: float | None = None, channels=FORCE_CHANNELS,
+                     substeps: int = 2, dtype=np.float64, system: ContactSystem | None = None,
+                     period_correction: bool = True, initial_state=None,
+                     liftoff_substeps: int | None = None, load_scale=None,
+                     input_acceleration=None, dofs=None, arena=None) -> ContactResult:
+    """Simulate a batch of runs of the contact model with the compiled Newmark solver.
+
+    Parameters
+    ----------
+    design : ReducerDesign, optional
+        Default the paper's reducer.
+    stage : CycloidStageDesign, optional
+        Default :func:`rvfault.dynamics.contact.cycloid.cycloid_stage_example` of the design.
+    input_torque : float or array (R,)
+        Mean input torque of each run T_in [N·m], non-zero; default the paper's 10.337 N·m.
+    errors : UnitErrors or sequence of UnitErrors, optional
+        One per run (default a perfect unit).
+    duration : float
+        Simulated time [s].
+    fs : float
+        Output sampling rate [Hz]; the step is ``h = 1/(fs·substeps)``.
+    input_angle : callable, optional
+        Θ_in(t) [rad] of the input shaft (vectorised in t); default constant speed.
+    input_speed : float, optional
+        Constant input speed [rad/s] when ``input_angle`` is not given (default 1515 rpm).
+    channels : sequence of str
+        From :data:`CONTACT_CHANNELS`.
+    substeps : int
+        Newmark steps per output sample.
+    dtype : numpy dtype
+        Of the returned arrays.
+    system : ContactSystem, optional
+        A prepared system (overrides design and stage).
+    period_correction : bool or float
+        Remove the trapezoidal period error of the well-resolved modes (:func:`corrected_mass`):
+        True (the stage's limit of ``ω h/2``, :attr:`rvfault.dynamics.contact.cycloid.
+        CycloidStageDesign.period_correction`: 0.3 by default, 0.57 for the rv81 preset's
+        stage), False, or the limit itself.
+    initial_state : tuple (q, v) of arrays (R, n) or (n,), optional
+        Start state [rad], [rad/s] (e.g. ``final_state`` of an earlier run); default the
+        quasi-static state at Θ_in(0).
+    liftoff_substeps : int, optional
+        Runs in which a disc lifts off the pins are integrated again with this many steps per
+        output sample (e.g. 16: h = 3.1 µs at 20 kHz). A free disc rings in the 5-11 kHz
+        modes, which the default 25 µs step follows to about 6 % of the sun-planet force's
+        (small) dynamic part; 16 substeps bring it to 0.3 % (see the module docstring).
+    load_scale : callable, optional
+        s(t): the load history, a factor on each run's ``input_torque`` (vectorised in t; it may
+        change sign, e.g. a gravity load); default 1. The quasi-static start uses s(0).
+    input_acceleration : callable, optional
+        Θ̈_in(t) [rad/s²]: adds the rigid-body inertia load ``−Θ̈_in J ρ``
+        (:func:`rvfault.dynamics.contact.model.rigid_body_mode`). Default: the
+        ``acceleration`` attribute of ``input_angle`` if it has one (:func:`constant_speed`:
+        zero), else central second differences of Θ_in on the step grid.
+    dofs : sequence of str, optional
+        Coordinates (names of ``system.dof_names``) whose angle, velocity and acceleration are
+        stored (default all); the result's ``dof_names`` are these. The sensors read four
+        (:func:`rvfault.rig.record.sensor_dofs`): storing only them saves memory and time.
+    arena : rvfault.dynamics.contact.workspace.OutputArena, optional
+        Reuse the memory of the last call's output blocks when none of them is alive any more
+        (a loop of batches: saves the operating system's zeroing of fresh pages).
+
+    Returns
+    -------
+    ContactResult
+
+    Examples
+    --------
+    >>> r = simulate_contact(duration=0.01, channels=("mesh_force", "cycloid_moment"))
+    >>> r.mesh_force.shape[:2], round(float(r.mesh_force.mean()), 0)
+    ((1, 3), 233.0)
+    >>> bool(r.liftoff_fraction.max() == 0.0), int(r.loaded_pins_min.min()) >= 18
+    (True, True)
+    """
+    from ..parts.parameters import paper_operating_point
+
+    system = contact_system(design, stage) if system is None else system
+    op = paper_operating_point()
+    if input_torque is None:
+        input_torque = op.input_torque
+    _check(duration, fs, substeps)
+    groups = tuple(CHANNEL_ALIASES.get(c, c) for c in channels)
+    bad = [c for c in groups if c not in CONTACT_CHANNELS]
+    if bad:
+        raise ParameterError("channels", f"unknown channel group(s) {bad}",
+                             f"choose from {', '.join(CONTACT_CHANNELS)}")
+    if input_angle is None:
+        input_angle = constant_speed(op.input_speed if input_speed is None else input_speed)
+    T, err = _batch(system, input_torque, errors)
+    if dofs is None:
+        dof_idx = np.arange(system.n_dof, dtype=np.int64)
+        dof_names = system.dof_names
+    else:
+        dof_names = tuple(dofs)
+        unknown = [d for d in dof_names if d not in system.dof_names]
+        if unknown or not dof_names:
+            raise ParameterError("dofs", f"unknown or empty DOF list {list(dof_names)!r}",
+                                 f"choose from {', '.join(system.dof_names)}")
+        dof_idx = np.array([system.dof_names.index(d) for d in dof_names], dtype=np.int64)
+    h = 1.0 / (fs * substeps)
+    n_out = int(round(duration * fs)) + 1
+    n_steps = (n_out - 1) * substeps
+    # the largest arrays: the input angle at every step, and the widest output group
+    # (pin_load_moments: n_d x 4 orders x 2 per sample and run)
+    check_array_bytes("duration", max((n_steps + 1) * 8,
+                                      len(T) * system.geometry.n_discs * 8 * n_out * 8),
+                      f"simulate {duration:g} s in shorter pieces (initial_state of the next "
+                      f"from final_state of the last), or fewer runs per call")
+    theta = np.ascontiguousarray(input_angle(np.arange(n_steps + 1) * h), dtype=float)
+    if theta.shape != (n_steps + 1,) or not np.all(np.isfinite(theta)):
+        raise ParameterError("input_angle", "must return finite angles [rad] of the shape of t",
+                             "give a vectorised callable, e.g. lambda t: omega * t")
+    g, st = system.geometry, system.stage
+    R, n = err.n_runs, system.n_dof
+    t_steps = np.arange(n_steps + 1) * h
+    scale = _history("load_scale", load_scale, t_steps, 1.0)
+    acc_fn = input_acceleration or getattr(input_angle, "acceleration", None)
+    accel = (_history("input_acceleration", acc_fn, t_steps, 0.0) if acc_fn is not None
+             else _second_difference(theta, h))
+    inertia_vec = -system.J * rigid_body_mode(system)
+    if initial_state is None:
+        q0, v0 = initial_states(system, T * scale[0], err, input_angle, h)
+    else:
+        q0, v0 = (np.array(np.broadcast_to(np.asarray(x, dtype=float), (R, n)))
+                  for x in initial_state)
+    q_init, v_init = q0.copy(), v0.copy()           # the kernel overwrites q0, v0
+    nd, nc = g.n_discs, g.n_cranks
+    # factorised mean effective matrix and the low-rank pieces
+    if period_correction is True:
+        x_max = float(system.stage.period_correction)
+    elif period_correction is False or period_correction is None:
+        x_max = 0.0
+    else:
+        x_max = float(period_correction)
+        if not (math.isfinite(x_max) and 0.0 <= x_max < 0.5 * math.pi):
+            raise ParameterError("period_correction", f"must be a bool or a limit in [0, π/2) "
+                                 f"of ω h/2, got {period_correction!r}",
+                                 "use True (default limit 0.3), False, or e.g. 0.6")
+    t_nom = float(np.round(np.median(np.abs(T)), 6))
+    Mm = corrected_mass(system, h, x_max, t_nom) if x_max > 0 else np.diag(system.J)
+    tab_k, tab_c = (disc_mass_table(system, h, x_max, t_nom)[:2] if x_max > 0
+                    else (np.zeros(2), np.zeros(0)))
+    if tab_k[1] > 0 and np.any(tab_c):
+        tab_inv_dk = 1.0 / float(tab_k[1] - tab_k[0])
+    else:                                 # no table (no pin stiffness at the nominal load)
+        tab_inv_dk, tab_c = 1.0, np.zeros(0)
+    A0 = 4.0 / h ** 2 * Mm + 2.0 / h * system.C_lin + system.K_lin
+    A0inv = np.linalg.inv(A0)
+    Ua = np.ascontiguousarray(system.mesh_vectors)
+    B = np.ascontiguousarray(system.disc_vectors)
+    Za = A0inv @ Ua.T
+    Zb = A0inv @ B.T
+    want = {c: (c in groups) for c in CONTACT_CHANNELS}
+    n_mom = PIN_MOMENT_ORDER + 1
+    state_groups = [c for c in ("angle", "velocity", "acceleration") if want[c]]
+    x_slot = np.array([state_groups.index(c) if want[c] else -1
+                       for c in ("angle", "velocity", "acceleration")], dtype=np.int64)
+    # output blocks (the kernel writes every sample of each; an unwanted group is empty)
+    shapes = {"mesh_force": (R, nc, n_out), "cycloid_moment": (R, nd, n_out),
+              "transmission_error": (R, 1, n_out), "motor_torque": (R, 1, n_out),
+              "pin_force_resultant": (R, nd, 2, n_out), "crank_bearing": (R, nc, 2, n_out),
+              "pin_load_moments": (R, nd, n_mom, 2, n_out), "main_bearing_force": (R, 2, n_out),
+              "sun_reaction": (R, 2, n_out), "loaded_pins": (R, nd, n_out),
+              "states": (R, len(state_groups), dof_idx.size, n_out)}
+    wanted = [k for k in shapes if (want[k] if k != "states" else bool(state_groups))]
+    blocks = (arena.arrays([shapes[k] for k in wanted]) if arena is not None
+              else [np.zeros(shapes[k]) for k in wanted])
+    blocks = dict(zip(wanted, blocks))
+    empty = lambda k: np.zeros(tuple(n_mom if (k == "pin_load_moments" and i == 2) else 0  # noqa: E731
+                                     for i in range(len(shapes[k]))))
+    out_mesh, out_mom, out_te, out_mot, out_pin, out_crank, out_plm, out_main, out_sun, \
+        out_pins, out_x = (blocks[k] if k in blocks else empty(k) for k in shapes)
+    gam = 2 * np.pi * np.arange(g.n_pins) / g.n_pins
+    cmg = np.ascontiguousarray(np.cos(np.arange(n_mom)[:, None] * gam))
+    smg = np.ascontiguousarray(np.sin(np.arange(n_mom)[:, None] * gam))
+    liftoff = np.zeros((R, nd))
+    pins_min = np.zeros((R, nd))
+    pins_sum = np.zeros((R, nd))
+    stats = np.zeros(4)
+    kernel = compile_kernel()
+    t0 = time.perf_counter()
+    c0 = time.process_time()
+    kernel(theta, substeps, h, A0inv, np.ascontiguousarray(Mm), np.linalg.inv(Mm),
+           np.ascontiguousarray(system.C_lin),
+           np.ascontiguousarray(system.K_lin), Ua, B, Za, Zb,
+           system.mesh_mean, np.ascontiguousarray(system.mesh_harmonics, dtype=float),
+           np.ascontiguousarray(system.mesh_phases, dtype=float), system.mesh_damping,
+           np.ascontiguousarray(system.orbit_vectors), system.orbit_stiffness,
+           np.ascontiguousarray(system.orbit_damping),
+           np.ascontiguousarray(system.rotation_vectors), system.rotation_stiffness,
+           system.rotation_damping, np.ascontiguousarray(system.load_vector),
+           np.ascontiguousarray(system.motor_vector), system.motor_stiffness,
+           system.motor_damping,
+           float(g.ratio), g.n_pins, g.cycloid_teeth, g.sun_teeth, g.eccentricity,
+           g.shortening_coefficient, g.pressure_angle,
+           st.pin_circle_modification, st.pin_radius_modification, st.pin_stiffness,
+           st.pin_damping, st.damping_ramp,
+           T, err.pin, err.lobe, err.disc, err.eccentric, err.hole, err.main, err.sun,
+           err.planet, q0, v0,
+           out_mesh, out_mom, out_te, out_mot, out_pin, out_crank, out_sun, out_pins, out_x,
+           out_plm, out_main, cmg, smg, x_slot, dof_idx, liftoff, pins_min, pins_sum, stats, _nonzeros(Ua), _nonzeros(system.orbit_vectors),
+           _nonzeros(system.rotation_vectors), scale, accel, inertia_vec,
+           err.pin_gap, err.spall, err.bearing, err.slip, err.crack, err.crack_s,
+           err.crack_tab, tab_inv_dk, np.array(tab_c, dtype=float))   # writable: one kernel type
+    wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
+    if not np.all(np.isfinite(stats)) or stats[2] > 0:
+        raise SolverError("simulate_contact", f"the Newton iteration failed in {int(stats[2])} "
+                          "steps (non-finite state or no convergence)",
+                          "reduce the step (substeps=2) or the error magnitudes")
+    cast = lambda a: None if a.size == 0 else a.astype(dtype, copy=False)  # noqa: E731
+    res = dict(mesh_force=out_mesh, cycloid_moment=out_mom, transmission_error=out_te,
+               motor_torque=out_mot, pin_force_resultant=out_pin, sun_reaction=out_sun,
+               loaded_pins=out_pins, crank_bearing=out_crank, pin_load_moments=out_plm,
+               main_bearing_force=out_main)
+    res = {k: cast(v) for k, v in res.items()}
+    for c in state_groups:
+        res[c] = cast(out_x[:, state_groups.index(c)])
+    n_count = max(n_steps, 1)
+    fields_ = dict(
+        t=np.arange(n_out) / fs, fs=float(fs), dof_names=dof_names, **res,
+        liftoff_fraction=liftoff / n_count, loaded_pins_min=pins_min,
+        loaded_pins_mean=pins_sum / n_count, final_state=(q0, v0))
+    meta = {"solver": "newmark-average-acceleration", "h": h, "substeps": substeps,
+            "period_correction": x_max,
+            "newton_iterations_max": int(stats[0]),
+            "newton_iterations_mean": float(stats[1] / max(n_count * err.n_runs, 1)),
+            "kernel_wall_s": wall, "kernel_cpu_s": cpu, "refined_runs": []}
+    if liftoff_substeps is not None and liftoff_substeps > substeps:
+        redo = np.flatnonzero(fields_["liftoff_fraction"].max(axis=1) > 0)
+        if redo.size:
+            fine = simulate_contact(
+                system=system, input_torque=T[redo],
+                errors=ErrorArrays(**{f: getattr(err, f)[redo] for f in err.__dataclass_fields__}),
+                duration=duration, fs=fs, input_angle=input_angle, channels=channels,
+                substeps=liftoff_substeps, dtype=dtype, period_correction=period_correction,
+                initial_state=(q_init[redo], v_init[redo]), load_scale=load_scale,
+                input_acceleration=input_acceleration, dofs=dofs)
+            for name, value in list(fields_.items()):
+                if isinstance(value, np.ndarray) and name not in ("t",):
+                    value[redo] = getattr(fine, name)
+            q0[redo], v0[redo] = fine.final_state
+            meta["refined_runs"] = redo.tolist()
+            meta["refined_substeps"] = int(liftoff_substeps)
+            meta["kernel_cpu_s"] += fine.meta["kernel_cpu_s"]
+            meta["kernel_wall_s"] += fine.meta["kernel_wall_s"]
+    return ContactResult(**fields_, meta=meta)
+
+
+def simulate_contact_reference(system: ContactSystem, input_torque, errors, t_eval,
+                               input_angle=None, method: str = "Radau", rtol: float = 1e-9,
+                               max_step: float | None = None, initial_state=None,
+                               load_scale=None, input_acceleration=None) -> tuple:
+    """The same equations with :func:`scipy.integrate.solve_ivp`, run by run (pure numpy rhs).
+
+    Starts from the same quasi-static state as :func:`simulate_contact` (step ``t_eval[1]``),
+    or from ``initial_state`` (q, v). ``load_scale`` and ``input_acceleration`` as in
+    :func:`simulate_contact` (here the acceleration defaults to that of ``input_angle`` if it
+    has one, else zero: give it explicitly for a varying speed).
+    The absolute tolerance of each state is ``rtol`` times its scale (start value, floored at
+    1e-3 of the largest of its kind); ``max_step`` defaults to 1/8 of a cycloid-mesh period.
+
+    Returns
+    -------
+    result : ContactResult
+        mesh_force, cycloid_moment, transmission_error, motor_torque, loaded_pins, angle, velocity.
+    nfev : int
+        Right-hand-side evaluations, all runs.
+    """
+    from scipy.integrate import solve_ivp
+
+    from ..parts.parameters import paper_operating_point
+
+    op = paper_operating_point()
+    if input_angle is None:
+        input_angle = constant_speed(op.input_speed)
+    T, err = _batch(system, input_torque, errors)
+    t_eval = np.asarray(t_eval, dtype=float)
+    h = t_eval[1] - t_eval[0]
+    g = system.geometry
+    if max_step is None:
+        f_cm = g.n_pins * g.cycloid_teeth * op.input_speed / (2 * np.pi * g.ratio)
+        max_step = 1.0 / (8 * f_cm)
+    n = system.n_dof
+    R = err.n_runs
+    s0 = 1.0 if load_scale is None else float(load_scale(t_eval[0]))
+    acc_fn = input_acceleration or getattr(input_angle, "acceleration", None)
+    if initial_state is None:
+        q0, v0 = initial_states(system, T * s0, err, input_angle, h)
+    else:
+        q0, v0 = (np.broadcast_to(np.asarray(x, dtype=float), (R, n)) for x in initial_state)
+    X = np.empty((R, 2 * n, len(t_eval)))
+    nfev = 0
+    for r in range(R):
+        e = err.run(r)
+        rhs, jac = _reference_rhs(system, float(T[r]), e, input_angle, load_scale, acc_fn)
+        x0 = np.concatenate([q0[r], v0[r]])
+        scale = np.abs(x0)
+        scale[:n] = np.maximum(scale[:n], 1e-3 * scale[:n].max())
+        scale[n:] = np.maximum(scale[n:], 1e-3 * max(scale[n:].max(), 1e-12))
+        sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), x0, method=method, t_eval=t_eval,
+                        rtol=rtol, atol=rtol * scale, jac=jac if method in ("Radau", "BDF")
+                        else None, max_step=max_step)
+        if not sol.success:
+            raise SolverError("simulate_contact_reference", f"solve_ivp failed: {sol.message}",
+                              "loosen rtol or shorten the run")
+        X[r] = sol.y
+        nfev += sol.nfev
+    return _outputs_from_states(system, T, err, input_angle, t_eval, X, load_scale), nfev
+
+
+def _outputs_from_states(system, T, err, input_angle, t, X, load_scale=None):
+    """Force channels from states (R, 2n, n_t), with the numpy contact functions."""
+    n = system.n_dof
+    R = X.shape[0]
+    q, v = X[:, :n], X[:, n:]
+    th = np.asarray(input_angle(t), dtype=float)
+    B = system.disc_vectors
+    mesh = np.empty((R, system.geometry.n_cranks, len(t)))
+    mom = np.empty((R, system.geometry.n_discs, len(t)))
+    pins = np.empty((R, system.geometry.n_discs, len(t)))
+    for r in range(R):
+        e = err.run(r)
+        sc = np.ones_like(t) if load_scale is None else np.asarray(load_scale(t), dtype=float)
+        elem = element_errors(system, e, th, load=(T[r] * sc)[None])
+        k_mesh = run_mesh_stiffness(system, e, 0, elem["angles"].mesh_phase)
+        l, hh, _ = pin_terms(system, e, None, elem)
+        mesh[r] = (k_mesh * (system.mesh_vectors @ q[r] + elem["mesh"][0])
+                   + system.mesh_damping * (system.mesh_vectors @ v[r]))
+        s = (B @ q[r]).T                                             # (T, nd)
+        sd = (B @ v[r]).T
+        f, M, _ = disc_moments(system, s, sd, np.moveaxis(l, 0, 1), np.moveaxis(hh[0], 0, 1))
+        mom[r] = M.T
+        pins[r] = np.count_nonzero(f > 0, axis=-1).T
+    motor = (system.motor_stiffness * np.einsum("a,rat->rt", system.motor_vector, q)
+             + system.motor_damping * np.einsum("a,rat->rt", system.motor_vector, v))[:, None]
+    fs = 1.0 / (t[1] - t[0])
+    te = q[:, system.index("carrier")][:, None]
+    liftoff = (pins == 0).mean(axis=-1)
+    return ContactResult(t=t, fs=fs, dof_names=system.dof_names, mesh_force=mesh,
+                         cycloid_moment=mom, transmission_error=te, motor_torque=motor,
+                         loaded_pins=pins, angle=q, velocity=v, liftoff_fraction=liftoff,
+                         loaded_pins_min=pins.min(axis=-1), loaded_pins_mean=pins.mean(axis=-1),
+                         meta={"solver": "solve_ivp"})

@@ -1,0 +1,8 @@
+"""What a reducer is: its design data and its rigid-body kinematics (the ground of the wing).
+
+- ``parameters``: frozen SI dataclasses of the design (geometry, inertias, stiffnesses,
+  damping) and the operating point, with the paper's tables converted once at the boundary.
+- ``kinematics``: ratios, shaft speeds and the characteristic frequencies of both stages.
+
+Imports only the package's ground floor.
+"""
