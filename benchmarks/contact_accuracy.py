@@ -23,7 +23,8 @@ import numpy as np
 import scipy.signal
 
 from rvfault.dynamics.contact.model import contact_system
-from rvfault.dynamics.contact.solver import simulate_contact, simulate_contact_reference
+from rvfault.dynamics.contact.solver import simulate_contact
+from rvfault.dynamics.contact.reference import simulate_contact_reference
 from rvfault.dynamics.parts.parameters import paper_operating_point
 from rvfault.dynamics.presets import get_preset
 from rvfault.dynamics.checks.timing import dynamic_rel_error

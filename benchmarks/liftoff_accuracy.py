@@ -26,7 +26,8 @@ import pandas as pd
 from contact_accuracy import FS, NAMES, errors
 from rvfault.datasets.batch import unit_seed
 from rvfault.dynamics.contact.model import contact_system
-from rvfault.dynamics.contact.solver import simulate_contact, simulate_contact_reference
+from rvfault.dynamics.contact.solver import simulate_contact
+from rvfault.dynamics.contact.reference import simulate_contact_reference
 from rvfault.dynamics.presets import get_preset
 from rvfault.dynamics.defects.tolerances import draw_part_errors, get_tolerances
 

@@ -85,7 +85,7 @@ record, :func:`reducer_names` the names.
     to the output, the output angle traces a hysteresis curve; the *lost motion* is the torsion
     angle at the mid-points of the curve's width within ±3 % of the rated torque; the *torsional
     rigidity* is the slope b/a of the curve above that region (rvfault: between 50 % and 100 % of
-    the rated torque, :func:`~rvfault.dynamics.contact.model.stiffness_report`).
+    the rated torque, :func:`~rvfault.dynamics.contact.statics.stiffness_report`).
 
 Adding a preset: write a ``_make_<name>()`` returning a :class:`ReducerPreset` and add it to
 ``_FACTORIES``.
@@ -165,7 +165,7 @@ class ReducerPreset:
         of :mod:`rvfault.dynamics.contact.cycloid`.
     period_correction : float
         (read from ``stage.period_correction``) The contact solver's default limit of ``ω h/2`` below which a mode's trapezoidal period
-        error is removed (:func:`rvfault.dynamics.contact.solver.corrected_mass`), chosen per
+        error is removed (:func:`rvfault.dynamics.contact.period_correction.corrected_mass`), chosen per
         design from measurements against the scipy reference at the default 25 µs step
         (``benchmarks/period_correction.py``, two healthy units at 25 % and 100 % load): paper
         0.3 (sun-planet force 1.0-1.9 % off, 0.10-0.18 % below 4.1 kHz; 0.6 gives 1.1-3.2 %:
@@ -176,7 +176,7 @@ class ReducerPreset:
         ``ω h/2 = 0.590``, whose frequency moves 10 % with the mesh stiffness: measured at
         24.4 µs on a healthy unit at rated load, the sun-planet force 0.85 % off below 4.1 kHz
         with 0.6, 0.07 % with 0.55). Away from the nominal pin stiffness the disc modes are kept
-        right by :func:`rvfault.dynamics.contact.solver.disc_mass_table`.
+        right by :func:`rvfault.dynamics.contact.period_correction.disc_mass_table`.
     """
 
     name: str

@@ -129,7 +129,7 @@ def contact_startup_time(system, input_torque: float, decay: float = 1e-3) -> fl
 
     ``ln(1/decay) / min(ζω)`` over the modes of the system linearised about the mean load
     ``input_torque`` [N·m]: the linear elements plus each disc's pins at their mean tangent
-    stiffness (:func:`rvfault.dynamics.contact.model.stage_stiffness`).
+    stiffness (:func:`rvfault.dynamics.contact.statics.stage_stiffness`).
 
     Examples
     --------
@@ -140,7 +140,7 @@ def contact_startup_time(system, input_torque: float, decay: float = 1e-3) -> fl
     >>> 0.02 < t < 0.06
     True
     """
-    from ..dynamics.contact.model import stage_stiffness
+    from ..dynamics.contact.statics import stage_stiffness
 
     k = stage_stiffness(system, float(input_torque))
     B = np.asarray(system.disc_vectors, dtype=float)

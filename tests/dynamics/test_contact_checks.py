@@ -2,7 +2,8 @@
 
 import pytest
 
-from rvfault.dynamics.contact.model import contact_system, stiffness_report
+from rvfault.dynamics.contact.model import contact_system
+from rvfault.dynamics.contact.statics import stiffness_report
 from rvfault.dynamics.presets import get_preset
 from rvfault.dynamics.checks.validation import CONTACT_CHECK_KEYS, contact_checks, format_contact_checks
 from rvfault.errors import ParameterError

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from rvfault.dynamics.contact.model import contact_system, rigid_body_mode
-from rvfault.dynamics.contact.solver import (constant_speed, simulate_contact,
-                                             simulate_contact_reference)
+from rvfault.dynamics.contact.solver import constant_speed, simulate_contact
+from rvfault.dynamics.contact.reference import simulate_contact_reference
 from rvfault.dynamics.parts.parameters import paper_operating_point
 from rvfault.errors import ParameterError
 

@@ -6,8 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact.model import (contact_system, pack_errors, pin_terms, stage_stiffness,
-                                            static_state, static_sweep, stiffness_report)
+from rvfault.dynamics.contact.model import contact_system, pin_terms
+from rvfault.dynamics.contact.errors import pack_errors
+from rvfault.dynamics.contact.statics import (stage_stiffness, static_state, static_sweep,
+                                              stiffness_report)
 from rvfault.dynamics.contact.cycloid import cycloid_stage_example
 from rvfault.dynamics.assembly.matrices import system_matrices
 from rvfault.dynamics.parts.parameters import paper_operating_point, reducer_example

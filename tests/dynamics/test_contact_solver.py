@@ -10,7 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact.model import contact_system, disc_moments, pack_errors, pin_terms
+from rvfault.dynamics.contact.model import contact_system, disc_moments, pin_terms
+from rvfault.dynamics.contact.errors import pack_errors
 from rvfault.dynamics.contact.solver import simulate_contact
 from rvfault.dynamics.parts.kinematics import kinematics
 from rvfault.dynamics.parts.parameters import paper_operating_point
@@ -220,7 +221,7 @@ def test_period_correction_restores_the_resolved_modes_frequencies():
     # untouched, and the correction vanishes as h -> 0.
     import scipy.linalg
 
-    from rvfault.dynamics.contact.solver import _nominal_stage, corrected_mass
+    from rvfault.dynamics.contact.period_correction import _nominal_stage, corrected_mass
 
     h = 25e-6
     B = SYS.disc_vectors
@@ -310,9 +311,9 @@ def test_disc_mass_table_keeps_the_disc_modes_period_over_the_pin_stiffness():
     # where the nominal correction alone leaves them up to 7 % off at a fifth of the stiffness.
     import scipy.linalg
 
-    from rvfault.dynamics.contact.solver import (DISC_CORRECTION_MAX, DISC_CORRECTION_TOL,
-                                                 DISC_TABLE_RANGE, corrected_mass,
-                                                 disc_mass_table)
+    from rvfault.dynamics.contact.period_correction import (DISC_CORRECTION_MAX,
+                                                            DISC_CORRECTION_TOL, DISC_TABLE_RANGE,
+                                                            corrected_mass, disc_mass_table)
     from rvfault.dynamics.presets import get_preset
 
     p = get_preset("rv81")
@@ -353,7 +354,7 @@ def test_disc_mass_correction_against_the_reference_where_a_disc_comes_down_to_o
     # of the benchmark dataset (24.4 µs): measured 0.66 % on the sun-planet force's dynamic part
     # with the disc-mass table, 3.08 % with the nominal correction alone (its table zeroed)
     import rvfault.dynamics.contact.solver as cs
-    from rvfault.dynamics.contact.solver import simulate_contact_reference
+    from rvfault.dynamics.contact.reference import simulate_contact_reference
     from rvfault.dynamics.presets import get_preset
     from rvfault.dynamics.defects.tolerances import draw_part_errors, get_tolerances
 

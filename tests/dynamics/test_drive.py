@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact.model import contact_system, stage_stiffness
+from rvfault.dynamics.contact.model import contact_system
+from rvfault.dynamics.contact.statics import stage_stiffness
 from rvfault.dynamics.drive.joint import (GRAVITY, JointLoad, Motor, motor_current, reducer_inertia,
                                     simulate_drive)
 from rvfault.dynamics.presets import get_preset

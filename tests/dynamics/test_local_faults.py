@@ -8,9 +8,11 @@ agree on it, and its signature must sit at the kinematic frequency and grow with
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact.model import (contact_system, disc_moments, pack_errors,
-                                            pin_terms, static_state)
-from rvfault.dynamics.contact.solver import simulate_contact, simulate_contact_reference
+from rvfault.dynamics.contact.model import contact_system, disc_moments, pin_terms
+from rvfault.dynamics.contact.errors import pack_errors
+from rvfault.dynamics.contact.statics import static_state
+from rvfault.dynamics.contact.solver import simulate_contact
+from rvfault.dynamics.contact.reference import simulate_contact_reference
 from rvfault.dynamics.parts.kinematics import kinematics
 from rvfault.dynamics.defects.local_faults import (LocalFault, bearing_displacement, characteristic_orders,
                                            draw_local, pack_local)
@@ -261,7 +263,7 @@ def test_cracked_planet_tooth_drops_its_mesh_stiffness_once_per_planet_revolutio
     # kernel's own states (fastmath rounding: 1e-9 of the force); that mesh's stiffness dips once
     # per planet revolution relative to the carrier (z_2 mesh periods, 1/f_cr) by the table's
     # largest drop (within the table's interpolation), the other meshes never
-    from rvfault.dynamics.contact.model import element_errors, run_mesh_stiffness
+    from rvfault.dynamics.contact.errors import element_errors, run_mesh_stiffness
     from rvfault.dynamics.stiffness.tooth_crack import mesh_drop_table
 
     unit = _unit(LocalFault("planet_tooth_crack", 0.4, index=1, position=5.0))
@@ -288,7 +290,7 @@ def test_cracked_tooth_kernel_against_reference_while_it_meshes():
     # which the trapezoidal rule follows only with a fine step: 32 substeps (1.6 µs) measured
     # 0.17 %, 0.01 %, 0.00 %; the default 25 µs step is 44 % off in the mesh force's dynamic
     # part (those modes, above the sensors' band), 6 % in the disc moments, 0.1 % in the TE.
-    from rvfault.dynamics.contact.model import element_errors, run_mesh_stiffness
+    from rvfault.dynamics.contact.errors import element_errors, run_mesh_stiffness
 
     unit = _unit(LocalFault("planet_tooth_crack", 0.4, index=1, position=5.0))
     err = pack_errors(unit, G)
@@ -337,7 +339,7 @@ def test_cracked_sun_tooth_meets_the_planets_in_turn_evenly():
     # mesh cycle): the cracked sun tooth's strikes on the three meshes are 1/(N (f_in − f_H))
     # apart (within one sample of 1e-5 s), each mesh once per sun revolution relative to the
     # carrier
-    from rvfault.dynamics.contact.model import element_errors, run_mesh_stiffness
+    from rvfault.dynamics.contact.errors import element_errors, run_mesh_stiffness
     from rvfault.dynamics.presets import get_preset
 
     p = get_preset("rv81")

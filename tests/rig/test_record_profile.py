@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact.model import contact_system, static_state
+from rvfault.dynamics.contact.model import contact_system
+from rvfault.dynamics.contact.statics import static_state
 from rvfault.dynamics.drive.joint import JointLoad, JointMotion, Motor
 from rvfault.dynamics.parts.parameters import OperatingPoint
 from rvfault.dynamics.presets import get_preset

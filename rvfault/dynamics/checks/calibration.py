@@ -4,7 +4,7 @@ of the ``calibrated`` tolerance preset against a measured reducer.
 The fault response of the reducer is quasi-static (issue 10: a static solve ``K̄θ = F(t)``
 reproduces the dynamic fault response to 3-5e-4), so the transmission error (TE) of a unit over
 one output revolution is computed with the pin-resolved static solver
-(:func:`rvfault.dynamics.contact.model.static_sweep`) at input angles spread uniformly over
+(:func:`rvfault.dynamics.contact.statics.static_sweep`) at input angles spread uniformly over
 ``i`` input turns. Checked against the dynamic contact solver at the measured 1500 rpm
 (``tests/dynamics/test_calibration.py``): rms and lines agree within 1 % (the lowest mode of rv81,
 1.66 kHz, is 66 times above order 81). The record is exactly one period of every geometric pattern, so the order
@@ -177,7 +177,7 @@ def te_over_revolution(system, errors, input_torque: float, n_angles: int = 1024
     carrier_angle, te : ndarray (n_angles,)
         Carrier angle [rad] and TE (carrier deviation) [rad].
     """
-    from ..contact.model import static_sweep
+    from ..contact.statics import static_sweep
 
     if isinstance(n_angles, bool) or not isinstance(n_angles, int) or n_angles < 64:
         raise ParameterError("n_angles", f"must be an integer >= 64, got {n_angles!r}",

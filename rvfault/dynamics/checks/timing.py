@@ -90,7 +90,8 @@ def settled_comparison(system, unit, input_torque: float, duration: float,
     ``liftoff_fraction`` (reference, per disc), ``mesh_dynamic_rms_n``, ``fast``, ``reference``,
     ``fast_refined`` (the fast solver with ``liftoff_substeps=16``).
     """
-    from ..contact.solver import simulate_contact, simulate_contact_reference
+    from ..contact.solver import simulate_contact
+    from ..contact.reference import simulate_contact_reference
 
     w = paper_operating_point().input_speed
     if liftoff:

@@ -243,7 +243,7 @@ def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_unit
     """The pin-resolved contact model against catalogue and measured figures.
 
     Every value is computed: the rigidity, lost motion and loaded pins from the static load
-    sweep of :func:`rvfault.dynamics.contact.model.stiffness_report` (input locked, a perfect
+    sweep of :func:`rvfault.dynamics.contact.statics.stiffness_report` (input locked, a perfect
     unit), the healthy TE from ``n_units`` units of the tolerance preset over one output
     revolution at light load (:func:`rvfault.dynamics.checks.calibration.healthy_te_statistics`), as
     the measuring rig reads it (its output encoder's eccentricity,
@@ -269,7 +269,8 @@ def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_unit
     """
     from .calibration import (MEASURED, RIG_ENCODER_ECCENTRICITY_RATIO, RIG_ENCODER_RADIUS,
                               healthy_te_statistics)
-    from ..contact.model import contact_system, stiffness_report
+    from ..contact.model import contact_system
+    from ..contact.statics import stiffness_report
     from ..presets import get_preset
 
     preset = get_preset(reducer)

@@ -2,10 +2,18 @@
 
 - ``cycloid``: the cycloid stage's design (profile modification, pin and bearing stiffnesses)
   and the exact pin-disc geometry: clearance, normals, arms, rigid angles.
+- ``errors``: a batch of units' part errors as arrays, and their terms on the crank load
+  paths, meshes and disc translations at given angles.
 - ``model``: the equations of motion with per-pin one-sided springs and one load path per
-  crank; static and quasi-static solves, the stiffness report.
-- ``solver``: ``simulate_contact``, the implicit Newmark integration (period correction, the
-  disc-mass table, lift-off sub-stepping) and its scipy reference.
+  crank.
+- ``statics``: quasi-static equilibrium (one state, sweeps), the stage stiffness and the
+  stiffness report.
+- ``period_correction``: the trapezoidal step's period error removed by a modal mass
+  correction and the disc-mass table.
+- ``solver``: ``simulate_contact``, the implicit Newmark integration with lift-off
+  sub-stepping.
+- ``reference``: ``simulate_contact_reference``, the same equations in numpy integrated by
+  scipy at tight tolerance.
 - ``_kernel``: the compiled (numba) Newmark loop that ``solver`` drives.
 - ``workspace``: reusable memory for the solver's output blocks over a loop of batches.
 

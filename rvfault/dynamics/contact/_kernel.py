@@ -52,7 +52,7 @@ def _disc_moment(s, s_prev, sd_prev, h, l, hp, kn, cn, ramp, out):
 def _disc_mass(kt, tab_inv_dk, tab_c):
     """Mass c [kg·m²] added along a disc's contact coordinate for the pins' tangent stiffness
     kt: linear between the nodes ``i / tab_inv_dk`` (i = 0, 1, ...) of the table ``tab_c``
-    (:func:`rvfault.dynamics.contact.solver.disc_mass_table`), held beyond its end."""
+    (:func:`rvfault.dynamics.contact.period_correction.disc_mass_table`), held beyond its end."""
     n_t = tab_c.shape[0]
     if n_t == 0:
         return 0.0

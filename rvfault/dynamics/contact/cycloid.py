@@ -127,7 +127,7 @@ class CycloidStageDesign:
     period_correction : float
         A numerical property of this stage, not a physical one: the contact solver's default
         limit of ``ω h/2`` below which a mode's trapezoidal period error is removed
-        (:func:`rvfault.dynamics.contact.solver.corrected_mass`). Where it lies depends on
+        (:func:`rvfault.dynamics.contact.period_correction.corrected_mass`). Where it lies depends on
         which of the stage's modes share their motion with mesh-sensitive planet modes, so it
         is chosen per stage from measurements against the scipy reference
         (``benchmarks/period_correction.py``; the presets say what was measured). Default 0.3.
@@ -219,7 +219,7 @@ def cycloid_stage_example(design: ReducerDesign | None = None, *,
       over the pins that carry most of the load (φ ≈ 30-70°), so that many pins share it;
       the free rotation to first contact is ``(Δr_rp + |Δr_p|√(1−K1²))/(e z_g)`` = 0.29 arcmin
       each way; with the elastic part at ±3 % load the lost motion is 1.2 arcmin
-      (:func:`rvfault.dynamics.contact.model.stiffness_report`; RV catalogues: about 1 arcmin).
+      (:func:`rvfault.dynamics.contact.statics.stiffness_report`; RV catalogues: about 1 arcmin).
     * **Hertz**: tangent line-contact stiffness (:mod:`rvfault.dynamics.stiffness.cycloid`) of
       the most loaded pin at the rated disc moment ``i T_in / n_d``, on the profile radius at
       the longest arm: 4.4e8 N/m for the paper's reducer. It changes by a few per cent over the
@@ -227,7 +227,7 @@ def cycloid_stage_example(design: ReducerDesign | None = None, *,
     * **Support**: 8.4e6 N/m per pin for pin bending, pin groove and lobe compliance. It makes
       the series stiffness ``k_n`` = 8.24e6 N/m, so that the stage of the paper reducer at rated
       load is the paper's equivalent ``k_cp`` = 2.83e5 N·m/rad per disc (2.82e5 measured by
-      :func:`rvfault.dynamics.contact.model.stage_stiffness`), which rvfault already reads as a
+      :func:`rvfault.dynamics.contact.statics.stage_stiffness`), which rvfault already reads as a
       whole-stage value in the catalogue range (choice (a) of
       :mod:`rvfault.dynamics.parts.parameters`); the contact alone would be 50 times stiffer. The
       whole reducer (input locked) then has 154 N·m/arcmin (catalogue RV reducers of this

@@ -78,7 +78,6 @@ the reference (``rvfault bench``). The first call compiles the kernel
 
 from __future__ import annotations
 
-import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -87,12 +86,11 @@ import numpy as np
 
 from ..._checks import check_array_bytes
 from ...errors import ParameterError, SolverError
-from .model import (ContactSystem, ErrorArrays, contact_system, disc_moments,
-                            element_errors, error_force, pack_errors, pin_terms,
-                            rigid_body_mode, run_mesh_stiffness)
-from .cycloid import rigid_angles
+from .errors import ErrorArrays, pack_errors
+from .model import ContactSystem, contact_system, rigid_body_mode
+from .period_correction import corrected_mass, disc_mass_table
 
-__all__ = ["ContactResult", "simulate_contact", "simulate_contact_reference",
+__all__ = ["ContactResult", "simulate_contact",
            "constant_speed", "CONTACT_CHANNELS", "compile_kernel"]
 
 #: Output channel groups of :class:`ContactResult`.
@@ -105,8 +103,6 @@ CHANNEL_ALIASES = {"pin_force": "pin_force_resultant", "main_bearing": "main_bea
 #: Highest order M of the pin-load Fourier moments (:attr:`ContactResult.pin_load_moments`).
 PIN_MOMENT_ORDER = 3
 #: The force channels (what the bench times).
-#: Modes with ω h/2 below this get the period correction (:func:`corrected_mass`).
-PERIOD_CORRECTION_MAX = 0.3
 FORCE_CHANNELS = ("mesh_force", "cycloid_moment", "transmission_error", "motor_torque")
 
 
@@ -303,224 +299,11 @@ def _batch(system, input_torque, errors):
 
 def initial_states(system: ContactSystem, input_torque, err: ErrorArrays, angle_of_t, h):
     """Quasi-static start: q₀ from the static solver at Θ(0), q̇₀ by a central difference."""
-    from .model import static_coordinates
+    from .statics import static_coordinates
 
     th = np.asarray(angle_of_t(np.array([-h, 0.0, h])), dtype=float)
     q = static_coordinates(system, input_torque, th, err)                       # (R, 3, n)
     return q[:, 1].copy(), (q[:, 2] - q[:, 0]) / (2 * h)
-
-
-@functools.lru_cache(maxsize=64)
-def _nominal_stage(system: ContactSystem, input_torque: float | None = None) -> float:
-    from .model import stage_stiffness
-
-    return stage_stiffness(system, input_torque, n_angles=4)
-
-
-def corrected_mass(system: ContactSystem, h: float, x_max: float = PERIOD_CORRECTION_MAX,
-                   input_torque: float | None = None) -> np.ndarray:
-    """Mass matrix with the trapezoidal rule's period error removed for each mode [kg·m²].
-
-    The average-acceleration scheme turns a mode of frequency ω into one of frequency
-    ``(2/h) arctan(ωh/2)`` (a period elongation of about ``(ωh)²/12``). Scaling the modal mass
-    of mode i by ``μ_i = (ω_i h/2)² / tan²(ω_i h/2)`` makes its discrete frequency ω_i again.
-    Modes are those of the nominal system (the pins' tangent stiffness at ``input_torque``,
-    default the paper's rated 10.337 N·m, :func:`rvfault.dynamics.contact.model.stage_stiffness`;
-    :func:`simulate_contact` uses the median load of its batch); the
-    stiffness is untouched, so static and quasi-static responses are unchanged,
-    and ``μ_i → 1`` as ``h → 0`` (the scheme stays consistent and unconditionally stable).
-    Only the well-resolved modes, ``ω_i h/2 < x_max`` (default 0.3: below 0.095/h Hz, the
-    833 Hz mode at h = 25 µs), are corrected: for the paper reducer the higher ones (input shaft
-    and planets, 5-11 kHz) change their frequency with the mesh stiffness, and correcting them
-    for the nominal system made the sun-planet force less accurate against the scipy reference
-    (measured: 0.98 % with 0.6 instead of 0.26 % with 0.3, settled start). For a stiffer stage
-    (the rv81 preset: disc modes at 6.5-7 kHz) 0.57 is better (``benchmarks/
-    period_correction.py``), and its disc modes away from the nominal pin stiffness are kept
-    right by :func:`disc_mass_table`.
-    """
-    import scipy.linalg
-
-    J = system.J
-    B = system.disc_vectors
-    K = system.K_lin + _nominal_stage(system, input_torque) * B.T @ B
-    w2, phi = scipy.linalg.eigh(K, np.diag(J))           # phiᵀ M phi = I
-    x = 0.5 * h * np.sqrt(np.maximum(w2, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        mu = np.where((x > 1e-8) & (x < x_max), (x / np.tan(x)) ** 2, 1.0)
-    Mphi = J[:, None] * phi
-    return (Mphi * mu) @ Mphi.T
-
-
-#: Nodes of the disc-mass table (:func:`disc_mass_table`): tangent stiffnesses of one disc's
-#: pins from 0 to this multiple of the nominal one ...
-DISC_TABLE_RANGE = 3.0
-#: ... on this many equally spaced nodes (the kernel interpolates without a logarithm).
-DISC_TABLE_NODES = 61
-#: The disc modes are corrected while their ω h/2 stays below this (above it the trapezoidal
-#: rule's period error is too large for a mass along the contact coordinate to remove).
-DISC_CORRECTION_MAX = 0.75
-#: Disc modes are the n_d modes below that limit with the largest share of their strain energy
-#: in the pins, at least this share (else the node has none and keeps c = 0).
-DISC_MODE_SHARE = 0.3
-#: ... and a node keeps its c only if the disc modes' period error with it is below this (a mass
-#: along the contact coordinate fixes the disc modes only where they are nearly pure disc-on-pin
-#: modes: rv81 0.16 % at worst; the paper reducer's disc modes share their motion with
-#: mesh-sensitive planet modes, the best c leaves 1.6 % and made the sun-planet force worse,
-#: measured 1.03-1.94 % -> 1.52-2.20 %, so its table stays zero).
-DISC_CORRECTION_TOL = 5e-3
-
-
-@functools.lru_cache(maxsize=64)
-def disc_mass_table(system: ContactSystem, h: float, x_max: float = PERIOD_CORRECTION_MAX,
-                    input_torque: float | None = None):
-    """Mass along each disc's contact coordinate that keeps the disc modes' period right [kg·m²].
-
-    :func:`corrected_mass` fixes the modes of the nominal system, whose disc modes (the discs
-    rotating on the pins) are those of the nominal pin stiffness. The pins' tangent stiffness
-    ``k_t = Σ_active k_n l²`` of a disc varies in a run by a factor of several (3 loaded pins
-    instead of 7 at light load, a few pins carrying a faulted disc), and with it the disc modes
-    (rv81: 6.5 kHz at the nominal 25 % load, 3.3 kHz at 0.15 k_t): a correction made for the
-    nominal modes is then wrong for them (measured: the sun-planet force 2.3 % off in the
-    recorded band where a faulted disc comes down to one pin). The solver therefore adds the mass
-    ``c_k b_k b_kᵀ`` along disc k's contact coordinate ``s_k = b_k·q``, with ``c_k = c(k_t,k)``
-    from the last step; it enters the 2-unknown Newton problem as the inertia force
-    ``c_k s̈_k`` (no refactorisation). ``c(k_t)`` is chosen at each node so that the discrete
-    frequencies ``(2/h) arctan(ω̃ h/2)`` of the disc modes of ``(K_L + k_t Bᵀ B, M̃ + c Bᵀ B)``
-    equal the true ones (``M̃``: :func:`corrected_mass`); disc modes are the n_d modes below
-    :data:`DISC_CORRECTION_MAX` with the largest share (at least :data:`DISC_MODE_SHARE`) of
-    their strain energy in the pins. A node is accepted where some c halves their period error
-    and leaves less than :data:`DISC_CORRECTION_TOL`; the others (k_t = 0, where a free disc has
-    no disc mode, and stiffnesses whose disc modes are too fast to correct) take the accepted
-    neighbours' values, held beyond the accepted range, so that c is continuous in k_t. With no
-    accepted node c = 0 throughout (the paper reducer). The stiffness is untouched (static
-    responses unchanged) and ``c → 0`` with ``h → 0``.
-
-    Returns
-    -------
-    kt : ndarray
-        Tangent-stiffness nodes [N·m/rad], equally spaced from 0 to ``DISC_TABLE_RANGE`` times
-        the nominal stage stiffness at ``input_torque``.
-    c : ndarray
-        Mass c at each node [kg·m²] (``c > −0.9 m_s``, ``m_s = 1/(b M⁻¹ bᵀ)``: the mass
-        stays positive definite).
-    period_error : ndarray
-        Largest relative period error of the disc modes at each node, with c where the node
-        was accepted, else without (NaN: no disc mode), for the record.
-
-    Examples
-    --------
-    >>> from rvfault.dynamics.presets import get_preset
-    >>> p = get_preset("rv81")
-    >>> s = contact_system(p.design, p.stage)
-    >>> kt, c, err = disc_mass_table(s, 1 / 40960, p.period_correction,
-    ...                               0.25 * p.rated_input_torque)
-    >>> bool(np.nanmax(err[kt < kt[-1] / 3]) < 2e-3)          # up to the nominal k_t
-    True
-    """
-    import scipy.linalg
-    import scipy.optimize
-
-    J = system.J
-    B = system.disc_vectors
-    nd = B.shape[0]
-    Mm = corrected_mass(system, h, x_max, input_torque) if x_max > 0 else np.diag(J)
-    m_s = float((1.0 / np.einsum("ki,i,ki->k", B, 1.0 / J, B)).min())
-    kt_nom = _nominal_stage(system, input_torque)
-    kts = kt_nom * np.linspace(0.0, DISC_TABLE_RANGE, DISC_TABLE_NODES)
-    cs = np.zeros_like(kts)
-    errs = np.full_like(kts, np.nan)
-    ok = np.zeros(kts.size, dtype=bool)
-    BtB = B.T @ B
-    for g, kt in enumerate(kts):
-        if g == 0:
-            continue
-        K = system.K_lin + kt * BtB
-        w2, phi = scipy.linalg.eigh(K, np.diag(J))
-        w = np.sqrt(np.maximum(w2, 0.0))
-        share = kt * ((B @ phi) ** 2).sum(axis=0) / np.maximum(w2, 1e-300)
-        share[0.5 * h * w >= DISC_CORRECTION_MAX] = 0.0
-        idx = np.argsort(-share)[:nd]
-        if share[idx].min() < DISC_MODE_SHARE:
-            continue
-
-        def period_error(c):
-            w2c, phic = scipy.linalg.eigh(K, Mm + c * BtB)
-            wc = np.sqrt(np.maximum(w2c, 0.0))
-            overlap = np.abs((phi[:, idx] * J[:, None]).T @ phic)
-            wd = (2.0 / h) * np.arctan(0.5 * h * wc[np.argmax(overlap, axis=1)])
-            return float(np.max(np.abs(wd / w[idx] - 1.0)))
-
-        e0 = period_error(0.0)
-        errs[g] = e0
-        best = scipy.optimize.minimize_scalar(period_error, bounds=(-0.9 * m_s, 3.0 * m_s),
-                                              method="bounded",
-                                              options={"xatol": 1e-5 * m_s})
-        if best.fun < min(0.5 * e0, DISC_CORRECTION_TOL):
-            cs[g], errs[g] = best.x, best.fun
-            ok[g] = True
-    if ok.any():
-        # c continuous in k_t: the other nodes (k_t = 0, the ends) take the accepted
-        # neighbours' values, held beyond the accepted range
-        cs = np.interp(kts, kts[ok], cs[ok])
-    for a in (kts, cs, errs):                  # cached: shared by every caller
-        a.flags.writeable = False
-    return kts, cs, errs
-
-
-def _reference_rhs(system: ContactSystem, T_in: float, err: ErrorArrays, angle_of_t,
-                   load_scale=None, acceleration=None):
-    """ẋ = f(t, x) of the contact model in numpy (the reference path) and its Jacobian."""
-    n = system.n_dof
-    J = system.J
-    B = system.disc_vectors
-    Ua = system.mesh_vectors
-    load = T_in * system.load_vector
-    inertia = -J * rigid_body_mode(system)
-
-    def parts(t, x):
-        th = np.array([float(angle_of_t(t))])
-        sc = 1.0 if load_scale is None else float(load_scale(t))
-        elem = element_errors(system, err, th, load=np.array([T_in * sc]))
-        k_mesh = run_mesh_stiffness(system, err, 0, elem["angles"].mesh_phase)[:, 0]
-        F = load * sc
-        if acceleration is not None:
-            F = F + float(acceleration(t)) * inertia
-        F = F + error_force(system, elem, k_mesh[:, None])[0, :, 0]
-        l, h, _ = pin_terms(system, err, None, elem)
-        q, v = x[:n], x[n:]
-        s, sd = B @ q, B @ v
-        f, M, Kt = disc_moments(system, s, sd, l[:, 0], h[0, :, 0])
-        Kq = system.K_lin @ q + ((k_mesh - system.mesh_mean) * (Ua @ q)) @ Ua
-        return F, Kq, M, k_mesh, l[:, 0], h[0, :, 0], s, sd
-
-    def rhs(t, x):
-        F, Kq, M, *_ = parts(t, x)
-        acc = (F - Kq - system.C_lin @ x[n:] - B.T @ M) / J
-        return np.concatenate([x[n:], acc])
-
-    def jac(t, x):
-        F, Kq, M, k_mesh, l, h, s, sd = parts(t, x)
-        st = system.stage
-        delta = l * s[:, None] - h
-        on = delta > 0
-        ramp = np.clip(delta / st.damping_ramp, 0, 1)
-        force = st.pin_stiffness * delta + st.pin_damping * l * sd[:, None] * ramp
-        act = on & (force > 0)
-        dkd = np.where(act, st.pin_stiffness * l * l
-                       + np.where(delta < st.damping_ramp,
-                                  st.pin_damping * l * sd[:, None] * l / st.damping_ramp, 0.0),
-                       0.0).sum(axis=1)
-        dcd = np.where(act, st.pin_damping * l * l * ramp, 0.0).sum(axis=1)
-        K = system.K_lin + np.einsum("j,ja,jb->ab", k_mesh - system.mesh_mean, Ua, Ua)
-        K = K + np.einsum("k,ka,kb->ab", dkd, B, B)
-        C = system.C_lin + np.einsum("k,ka,kb->ab", dcd, B, B)
-        Jm = np.zeros((2 * n, 2 * n))
-        Jm[:n, n:] = np.eye(n)
-        Jm[n:, :n] = -K / J[:, None]
-        Jm[n:, n:] = -C / J[:, None]
-        return Jm
-
-    return rhs, jac
 
 
 def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
@@ -774,98 +557,3 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
     return ContactResult(**fields_, meta=meta)
 
 
-def simulate_contact_reference(system: ContactSystem, input_torque, errors, t_eval,
-                               input_angle=None, method: str = "Radau", rtol: float = 1e-9,
-                               max_step: float | None = None, initial_state=None,
-                               load_scale=None, input_acceleration=None) -> tuple:
-    """The same equations with :func:`scipy.integrate.solve_ivp`, run by run (pure numpy rhs).
-
-    Starts from the same quasi-static state as :func:`simulate_contact` (step ``t_eval[1]``),
-    or from ``initial_state`` (q, v). ``load_scale`` and ``input_acceleration`` as in
-    :func:`simulate_contact` (here the acceleration defaults to that of ``input_angle`` if it
-    has one, else zero: give it explicitly for a varying speed).
-    The absolute tolerance of each state is ``rtol`` times its scale (start value, floored at
-    1e-3 of the largest of its kind); ``max_step`` defaults to 1/8 of a cycloid-mesh period.
-
-    Returns
-    -------
-    result : ContactResult
-        mesh_force, cycloid_moment, transmission_error, motor_torque, loaded_pins, angle, velocity.
-    nfev : int
-        Right-hand-side evaluations, all runs.
-    """
-    from scipy.integrate import solve_ivp
-
-    from ..parts.parameters import paper_operating_point
-
-    op = paper_operating_point()
-    if input_angle is None:
-        input_angle = constant_speed(op.input_speed)
-    T, err = _batch(system, input_torque, errors)
-    t_eval = np.asarray(t_eval, dtype=float)
-    h = t_eval[1] - t_eval[0]
-    g = system.geometry
-    if max_step is None:
-        f_cm = g.n_pins * g.cycloid_teeth * op.input_speed / (2 * np.pi * g.ratio)
-        max_step = 1.0 / (8 * f_cm)
-    n = system.n_dof
-    R = err.n_runs
-    s0 = 1.0 if load_scale is None else float(load_scale(t_eval[0]))
-    acc_fn = input_acceleration or getattr(input_angle, "acceleration", None)
-    if initial_state is None:
-        q0, v0 = initial_states(system, T * s0, err, input_angle, h)
-    else:
-        q0, v0 = (np.broadcast_to(np.asarray(x, dtype=float), (R, n)) for x in initial_state)
-    X = np.empty((R, 2 * n, len(t_eval)))
-    nfev = 0
-    for r in range(R):
-        e = err.run(r)
-        rhs, jac = _reference_rhs(system, float(T[r]), e, input_angle, load_scale, acc_fn)
-        x0 = np.concatenate([q0[r], v0[r]])
-        scale = np.abs(x0)
-        scale[:n] = np.maximum(scale[:n], 1e-3 * scale[:n].max())
-        scale[n:] = np.maximum(scale[n:], 1e-3 * max(scale[n:].max(), 1e-12))
-        sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), x0, method=method, t_eval=t_eval,
-                        rtol=rtol, atol=rtol * scale, jac=jac if method in ("Radau", "BDF")
-                        else None, max_step=max_step)
-        if not sol.success:
-            raise SolverError("simulate_contact_reference", f"solve_ivp failed: {sol.message}",
-                              "loosen rtol or shorten the run")
-        X[r] = sol.y
-        nfev += sol.nfev
-    return _outputs_from_states(system, T, err, input_angle, t_eval, X, load_scale), nfev
-
-
-def _outputs_from_states(system, T, err, input_angle, t, X, load_scale=None):
-    """Force channels from states (R, 2n, n_t), with the numpy contact functions."""
-    n = system.n_dof
-    R = X.shape[0]
-    q, v = X[:, :n], X[:, n:]
-    th = np.asarray(input_angle(t), dtype=float)
-    B = system.disc_vectors
-    mesh = np.empty((R, system.geometry.n_cranks, len(t)))
-    mom = np.empty((R, system.geometry.n_discs, len(t)))
-    pins = np.empty((R, system.geometry.n_discs, len(t)))
-    for r in range(R):
-        e = err.run(r)
-        sc = np.ones_like(t) if load_scale is None else np.asarray(load_scale(t), dtype=float)
-        elem = element_errors(system, e, th, load=(T[r] * sc)[None])
-        k_mesh = run_mesh_stiffness(system, e, 0, elem["angles"].mesh_phase)
-        l, hh, _ = pin_terms(system, e, None, elem)
-        mesh[r] = (k_mesh * (system.mesh_vectors @ q[r] + elem["mesh"][0])
-                   + system.mesh_damping * (system.mesh_vectors @ v[r]))
-        s = (B @ q[r]).T                                             # (T, nd)
-        sd = (B @ v[r]).T
-        f, M, _ = disc_moments(system, s, sd, np.moveaxis(l, 0, 1), np.moveaxis(hh[0], 0, 1))
-        mom[r] = M.T
-        pins[r] = np.count_nonzero(f > 0, axis=-1).T
-    motor = (system.motor_stiffness * np.einsum("a,rat->rt", system.motor_vector, q)
-             + system.motor_damping * np.einsum("a,rat->rt", system.motor_vector, v))[:, None]
-    fs = 1.0 / (t[1] - t[0])
-    te = q[:, system.index("carrier")][:, None]
-    liftoff = (pins == 0).mean(axis=-1)
-    return ContactResult(t=t, fs=fs, dof_names=system.dof_names, mesh_force=mesh,
-                         cycloid_moment=mom, transmission_error=te, motor_torque=motor,
-                         loaded_pins=pins, angle=q, velocity=v, liftoff_fraction=liftoff,
-                         loaded_pins_min=pins.min(axis=-1), loaded_pins_mean=pins.mean(axis=-1),
-                         meta={"solver": "solve_ivp"})
