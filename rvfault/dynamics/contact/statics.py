@@ -25,7 +25,7 @@ from ..parts.parameters import paper_operating_point
 from .model import ContactSystem, contact_system, disc_moments, error_force, pin_terms  # noqa: F401 (examples)
 
 __all__ = ["StaticState", "static_state", "static_sweep", "static_coordinates",
-           "stage_stiffness", "stiffness_report"]
+           "stage_stiffness", "stiffness_report", "pin_preload"]
 
 # --------------------------------------------------------------------------- statics
 
@@ -207,7 +207,10 @@ def static_sweep(system: ContactSystem, input_torques, input_angles, errors=None
     -------
     dict of arrays with shape (n_loads, n_angles[, ...]): ``transmission_error`` [rad],
     ``moment`` (…, n_d) [N·m], ``stiffness`` (…, n_d) [N·m/rad], ``loaded_pins`` (…, n_d),
-    ``mesh_force`` (…, N) [N].
+    ``mesh_force`` (…, N) [N]; the pin loads per disc: ``pin_force_sum`` and ``pin_force_max``
+    (…, n_d) [N], ``pin_resultant`` (…, n_d) [N] (magnitude of the pins' resultant on the
+    disc), ``backflank_pins`` (…, n_d) (pins in contact whose arm opposes the load, l T_in < 0:
+    pressed by an interference, not by the torque).
 
     Examples
     --------
@@ -221,11 +224,13 @@ def static_sweep(system: ContactSystem, input_torques, input_angles, errors=None
     elem = element_errors(system, err, angles)
     k_mesh = run_mesh_stiffness(system, err, 0, elem["angles"].mesh_phase)
     F_err = error_force(system, elem, k_mesh)[0]
-    l, h, _ = pin_terms(system, err, None, elem)
+    l, h, normal = pin_terms(system, err, None, elem)
     nl, na, nd = len(torques), len(angles), system.geometry.n_discs
     out = {"transmission_error": np.empty((nl, na)), "moment": np.empty((nl, na, nd)),
            "stiffness": np.empty((nl, na, nd)), "loaded_pins": np.empty((nl, na, nd), int),
-           "mesh_force": np.empty((nl, na, system.geometry.n_cranks))}
+           "mesh_force": np.empty((nl, na, system.geometry.n_cranks)),
+           "pin_force_sum": np.empty((nl, na, nd)), "pin_force_max": np.empty((nl, na, nd)),
+           "pin_resultant": np.empty((nl, na, nd)), "backflank_pins": np.empty((nl, na, nd), int)}
     ic = system.index("carrier")
     for i, T in enumerate(torques):
         if T == 0:
@@ -237,6 +242,10 @@ def static_sweep(system: ContactSystem, input_torques, input_angles, errors=None
             out["moment"][i, j] = M
             out["stiffness"][i, j] = Kt
             out["loaded_pins"][i, j] = np.count_nonzero(f > 0, axis=-1)
+            out["pin_force_sum"][i, j] = f.sum(axis=-1)
+            out["pin_force_max"][i, j] = f.max(axis=-1)
+            out["pin_resultant"][i, j] = np.abs(np.sum(f * normal[:, j], axis=-1))
+            out["backflank_pins"][i, j] = np.count_nonzero((f > 0) & (l[:, j] * T < 0), axis=-1)
             out["mesh_force"][i, j] = k_mesh[:, j] * (system.mesh_vectors @ q
                                                       + elem["mesh"][0, :, j])
     return out
@@ -299,3 +308,52 @@ def stiffness_report(system: ContactSystem, rated_input_torque: float | None = N
         "rated_output_torque_nm": float(T_out[3]),
         "windup_rated_arcmin": float(w[3]),
     }
+
+
+def pin_preload(system: ContactSystem, rated_input_torque: float, n_units: int = 8,
+                loads=(0.25, 1.0), n_angles: int = 40, seed: int = 11,
+                tolerances: str = "calibrated") -> dict:
+    """Pin loads of healthy units against the perfect unit: is a healthy unit pinched?
+
+    Static states at ``n_angles`` input angles over one pin-pass period (the disc turns by one
+    pin pitch relative to the housing) for the perfect unit and for ``n_units`` healthy units
+    drawn from ``tolerances`` (seeds ``seed, seed + 1, ...``). A unit whose assembly interference
+    is taken up by the pins instead of the bearings carries a pin preload: its pins' force sum
+    grows far beyond the perfect unit's, and back-flank pins (arm against the load) are pressed.
+
+    Returns
+    -------
+    dict
+        ``healthy_pin_force_ratio``: median over the healthy units of (sum of pin forces of both
+        discs, mean over the angles) over the perfect unit's, at the first load;
+        ``healthy_backflank_pins``: mean back-flank pins in contact per disc of the healthy
+        units at the first load; ``rows``: per unit and load ``max`` [N], ``sum`` and
+        ``radial`` per disc [N] (means over the angles), ``backflank`` per disc.
+    """
+    from ..defects.tolerances import draw_part_errors, get_tolerances
+
+    g = system.geometry
+    # one pin pass: the disc's rotation relative to the housing advances by 2π/z_p; the
+    # carrier (≈ disc) turns at Θ_in / i, so Θ_in advances by i·2π/z_p
+    period = 2 * np.pi * g.ratio / g.n_pins
+    angles = (np.arange(n_angles) + 0.5) / n_angles * period
+    tol = get_tolerances(tolerances)
+    units_ = [("perfect", None)] + [
+        (f"healthy {seed + u}", draw_part_errors(np.random.default_rng(seed + u), tol, g))
+        for u in range(n_units)]
+    rows = []
+    sums = {}
+    for name, unit in units_:
+        sw = static_sweep(system, [f * rated_input_torque for f in loads], angles, unit)
+        for i, f in enumerate(loads):
+            rows.append({"unit": name, "load": f, "max": float(sw["pin_force_max"][i].max()),
+                         "sum": sw["pin_force_sum"][i].mean(axis=0).tolist(),
+                         "radial": sw["pin_resultant"][i].mean(axis=0).tolist(),
+                         "backflank": sw["backflank_pins"][i].mean(axis=0).tolist()})
+            sums[(name, i)] = float(sw["pin_force_sum"][i].sum(axis=-1).mean())
+    healthy = [n for n, _ in units_[1:]]
+    ratio = float(np.median([sums[(n, 0)] / sums[("perfect", 0)] for n in healthy]))
+    back = float(np.mean([np.mean(r["backflank"]) for r in rows
+                          if r["unit"] in healthy and r["load"] == loads[0]]))
+    return {"healthy_pin_force_ratio": ratio, "healthy_backflank_pins": back, "rows": rows,
+            "loads": list(loads), "n_units": n_units, "tolerances": tolerances}
