@@ -66,6 +66,9 @@ CASES = [
     ("draw_part_errors", lambda: rvfault.draw_part_errors(np.random.default_rng(1), "calibrated",
                                             DESIGN.geometry, fault="pin_hole", severity=-1),
      "severity"),
+    ("draw_equivalent_errors", lambda: rvfault.draw_equivalent_errors(None), "rng"),
+    ("draw_equivalent_errors", lambda: rvfault.draw_equivalent_errors(
+        np.random.default_rng(1), tolerance=-1.0), "tolerance"),
     ("UnitErrors", lambda: rvfault.UnitErrors(**{**rvfault.UnitErrors.zero(40, 39).to_dict(),
                                                  "pin_tangential": np.zeros(3)}),
      "unit_errors.pin_tangential"),

@@ -231,6 +231,13 @@ RV81_DIMENSIONS = {
     "needle_rollers": 18,
     "needle_diameter": 3.0e-3,
     "needle_length": 10.0e-3,
+    # crank support (tapered roller) bearing: effective roller length (the 14 rollers of 5 mm,
+    # 29 mm pitch, 13° are Geometry.crank_bearing); a 17 mm-bore single-row tapered roller
+    # bearing of the 302 series has rollers of about 8 mm contact length
+    "support_roller_length": 8.0e-3,
+    # crank between its two supports: eccentric 1 at 13 mm from the flange-side support, 23 mm
+    # from the other (two 10 mm eccentrics between two ~8 mm wide bearings)
+    "crank_support_span": (13.0e-3, 23.0e-3),
 }
 
 #: RV-40E catalogue ratings used by the rv81 preset.
@@ -360,47 +367,123 @@ def rv81_arm_bearing_stiffness(radial_load: float | None = None) -> float:
     return radial_load / (0.9 * delta_mm * 1e-3)
 
 
+def _crank_radial_load() -> float:
+    """F_r [N]: one crank bearing's load at half the rated output torque, each disc carrying
+    half of it: the disc moment ``M = T_out z_g / (2 z_p)`` as three tangential forces
+    ``M / (3 a)`` plus a third of the pin-force resultant ``≈ M / (e z_g)`` at right angles."""
+    g = rv81_geometry()
+    moment = 0.5 * RV81_RATED_OUTPUT_TORQUE * g.cycloid_teeth / (2 * g.n_pins)
+    return moment / 3.0 * math.hypot(1.0 / g.crank_circle_radius,
+                                     1.0 / (g.eccentricity * g.cycloid_teeth))
+
+
+def rv81_crank_path() -> dict:
+    """The stiffnesses [N/m] of the parts in series on one rv81 crank's path, from their geometry.
+
+    Each entry is ``(stiffness, source)``; the eccentric needle bearing is
+    :func:`rv81_arm_bearing_stiffness`. Every part is loaded as at half the rated torque
+    (:func:`_crank_radial_load`, F_r = 1140 N per crank and disc):
+
+    * ``support bearing``: the crank's tapered roller bearing in the carrier, Palmgren's
+      roller-raceway approach ``δ_n = 3.84e-5 Q^0.9 / l^0.8`` [mm; N, mm] (Harris & Kotzalas,
+      *Rolling Bearing Analysis*, line contact) of its most loaded roller ``Q = 4.08 F_r / (z cos
+      α)``, seen radially ``δ_r = δ_n / cos α``, tangent stiffness ``F_r / (0.9 δ_r)``;
+    * ``crank bending``: the crank journal as a simply supported Euler-Bernoulli beam with the
+      eccentric's load at ``a``/``b`` from the supports, ``k = 3 E I L / (a² b²)`` (Roark's
+      formulas, Table 8.1, case 1e);
+    * ``carrier pillars``: the end plate's share of each crank's load reaches the output flange
+      through the three pillars, each a fixed-guided beam in bending and shear, ``(L³/(12 E I)
+      + L/(κ G A))⁻¹`` with κ = 0.9; half of a crank's load takes that path and the crank's
+      centre moves by the mean of its two supports' displacements, so the crank sees four
+      times one pillar's stiffness;
+    * ``unattributed (fitted)``: what these parts, the pins, meshes and shafts leave of the
+      RV-40E catalogue rigidity (108 N·m/arcmin): housing and flange deformation, the discs'
+      bores, the bearings' seats. No published value exists; it is set by
+      :func:`rv81_carrier_path_stiffness` and is the one fitted element of the budget.
+
+    Examples
+    --------
+    >>> parts = rv81_crank_path()
+    >>> [round(parts[k][0] / 1e8, 1) for k in parts]
+    [8.9, 10.2, 5.7, 0.6]
+    """
+    g, d = rv81_geometry(), RV81_DIMENSIONS
+    E, G = STEEL["E"], STEEL["E"] / (2.0 * (1.0 + STEEL["nu"]))
+    F_r = _crank_radial_load()
+    z, _, _, alpha = g.crank_bearing
+    q = 4.08 * F_r / (z * math.cos(alpha))
+    delta_r = 3.84e-5 * q ** 0.9 / (d["support_roller_length"] * 1e3) ** 0.8 * 1e-3 / math.cos(alpha)
+    k_support = F_r / (0.9 * delta_r)
+    a, b = d["crank_support_span"]
+    inertia = math.pi * d["crank_journal_radius"] ** 4 / 4.0
+    k_bend = 3.0 * E * inertia * (a + b) / (a * a * b * b)
+    rp, lp = d["carrier_pillar_radius"], d["carrier_pillar_length"]
+    k_pillar = 1.0 / (lp ** 3 / (12.0 * E * math.pi * rp ** 4 / 4.0)
+                      + lp / (0.9 * G * math.pi * rp * rp))
+    parts = {
+        "support bearing": (k_support, "Palmgren line contact (Harris & Kotzalas), tapered "
+                                       "rollers 14 × ∅5 × 8 mm, 13°"),
+        "crank bending": (k_bend, "Euler-Bernoulli simply supported beam, ∅17 mm journal "
+                                  "(Roark)"),
+        "carrier pillars": (4.0 * k_pillar, "3 pillars ∅12 × 22 mm, fixed-guided beams in "
+                                            "bending and shear"),
+    }
+    known = sum(1.0 / k for k, _ in parts.values())
+    k_fit = 1.0 / (1.0 / rv81_carrier_path_stiffness() - known)
+    parts["unattributed (fitted)"] = (k_fit, "fitted: the rest of the RV-40E catalogue "
+                                             "rigidity 108 N·m/arcmin (no published basis)")
+    return parts
+
+
+def crank_path_of(preset) -> dict | None:
+    """The series parts of a preset's crank path (``{name: (stiffness, source)}``), for the
+    stiffness budget; None where the preset gives none (its stage's support and carrier)."""
+    return rv81_crank_path() if preset.name == "rv81" else None
+
+
 def rv81_carrier_path_stiffness(target_rigidity_nm_per_arcmin: float = 108.0) -> float:
-    """Effective radial stiffness [N/m] of the rest of the crank path, set by a compliance budget.
+    """Radial stiffness [N/m] of the crank path beyond the needle bearing, fitted to a rigidity.
 
     The catalogue rigidity of this size class (RV-40E: 108 N·m/arcmin = 3.71e5 N·m/rad) is far
     below what the pin contacts (Hertz, ~1e7 N·m/rad per disc), the gear meshes and the needle
-    bearings give: the remaining compliance sits in the crank bending, the tapered-roller crank
-    supports, the carrier pillars and plates, whose stiffness no catalogue publishes. The torsional
-    model has one element for it, the crank support in the carrier (``carrier_bearing``), in series
-    with the needle bearing (``arm_bearing``): ``N a² (1/k_arm + 1/k_cb)⁻¹`` per disc.
+    bearings give. The paper's linear model has one element for the rest of the crank path, the
+    crank support in the carrier (``carrier_bearing``), in series with the needle bearing
+    (``arm_bearing``): ``N a² (1/k_arm + 1/k_cb)⁻¹`` per disc. The contact model splits it into
+    the parts of :func:`rv81_crank_path` (support bearing, crank bending, carrier pillars, each
+    from its geometry) and the remainder, which no source gives.
 
     This function finds the ``k_cb`` at which the static rigidity of the linear torsional model
-    (:func:`~rvfault.dynamics.assembly.matrices.system_matrices`, input held by the motor, a torque on the
-    carrier, every other rv81 value as derived) equals the target: a bracketed root of a monotone
-    function. At the solution the crank path is the dominant compliance: its series
-    compliance ``1/(2 N a² k_series)`` alone is about ``1/K``, the pins' ``1/(2 k_cp)`` 2 % of it.
-    It is the one rv81 value that is fitted rather than derived;
-    ``rvfault validate`` reports the rigidity the pin-resolved contact model computes from a
-    static load sweep, which differs from the linear model by the load sharing among the pins
-    and the profile-modification clearance.
+    (:func:`~rvfault.dynamics.assembly.matrices.system_matrices`, input held by the motor, a
+    torque on the carrier, every other rv81 value as derived) equals the target: a bracketed
+    root of a monotone function. ``rvfault validate`` therefore reports the rigidity as
+    ``fitted``, not as a pass.
 
     Examples
     --------
     >>> round(rv81_carrier_path_stiffness() / 1e7, 2)
     4.78
     """
-    from scipy.optimize import brentq
-
     if not (isinstance(target_rigidity_nm_per_arcmin, (int, float))
             and math.isfinite(target_rigidity_nm_per_arcmin) and target_rigidity_nm_per_arcmin > 0):
         raise ParameterError("target_rigidity_nm_per_arcmin", "must be a number > 0",
                              "give a catalogue rigidity in N·m/arcmin, e.g. 108")
+    return _fitted_carrier_path(float(target_rigidity_nm_per_arcmin))
+
+
+@lru_cache(maxsize=4)
+def _fitted_carrier_path(target: float) -> float:
+    from scipy.optimize import brentq
+
     base = _rv81_design(carrier_bearing=1e9)
 
     def excess(log_k):
         design = base.replace(stiffness=replace(base.stiffness, carrier_bearing=10.0 ** log_k))
-        return linear_rigidity_nm_per_arcmin(design) - target_rigidity_nm_per_arcmin
+        return linear_rigidity_nm_per_arcmin(design) - target
 
     lo, hi = 5.0, 12.0                     # 1e5 .. 1e12 N/m
     if excess(hi) <= 0:
         raise ParameterError("target_rigidity_nm_per_arcmin",
-                             f"{target_rigidity_nm_per_arcmin:g} N·m/arcmin is stiffer than the "
+                             f"{target:g} N·m/arcmin is stiffer than the "
                              "pins, meshes and needle bearings allow with a rigid carrier path",
                              "give a lower target")
     return 10.0 ** brentq(excess, lo, hi, xtol=1e-10)
@@ -461,9 +544,15 @@ RV81_SUPPORT_STIFFNESS = 5.0e8
 def _make_rv81() -> ReducerPreset:
     design = _rv81_design(rv81_carrier_path_stiffness(RV81_RIGIDITY_CENTRAL[1]))
     g = design.geometry
+    parts = rv81_crank_path()
+    k_support = 1.0 / (1.0 / parts["support bearing"][0] + 1.0 / parts["crank bending"][0])
+    k_carrier = 1.0 / (1.0 / parts["carrier pillars"][0]
+                       + 1.0 / parts["unattributed (fitted)"][0])
     stage = cycloid_stage_example(design, rated_output_torque=RV81_RATED_OUTPUT_TORQUE,
                                   support_stiffness=RV81_SUPPORT_STIFFNESS,
-                                  E=STEEL["E"], nu=STEEL["nu"]).replace(period_correction=0.57)
+                                  E=STEEL["E"], nu=STEEL["nu"]).replace(
+        period_correction=0.57, support_bearing_stiffness=(k_support,) * g.n_cranks,
+        carrier_stiffness=(k_carrier,) * g.n_cranks)
     catalogue = CatalogueFigures(
         rated_output_torque=RV81_RATED_OUTPUT_TORQUE, rigidity_range=RV81_RIGIDITY_RANGE,
         lost_motion_max=RV81_LOST_MOTION_MAX, lost_motion_torque_fraction=0.03,

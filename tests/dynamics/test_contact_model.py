@@ -65,12 +65,21 @@ def test_zero_errors_half_load_each_disc_and_pattern_repeats_at_cycloid_mesh_per
     np.testing.assert_allclose(f0, f1, rtol=5e-4, atol=1e-6)
 
 
+def _radially_held(system):
+    K = np.array(system.K_lin)
+    for r in system.radial_vectors:
+        K += 1e18 * np.outer(r, r)
+    return dataclasses.replace(system, K_lin=K)
+
+
 def test_linear_limit_equals_the_paper_linear_model():
     # No clearance, no error, every driving pin loaded: M_k = (Σ k_n l²) s_k, so the static TE
     # must equal the paper-linear model's with k_cp = Σ k_n l² at that angle (same elements,
     # the per-crank split has the lumped element's total): rtol 1e-9.
+    # The discs are held radially here (their radial elements 1e18 N/m: 1e-10 of the pins'
+    # compliance): the paper's model has no radial coordinate.
     stage = SYS.stage.replace(pin_circle_modification=0.0, pin_radius_modification=0.0)
-    sys0 = contact_system(SYS.design, stage)
+    sys0 = _radially_held(contact_system(SYS.design, stage))
     angle = 0.5
     st = static_state(sys0, T_IN, angle, ZERO)
     l, _, _ = pin_terms(sys0, pack_errors(ZERO, G), np.array([angle]))

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact.model import contact_system, disc_moments, pin_terms
+from rvfault.dynamics.contact.model import contact_system, pin_terms, state_pin_loads
 from rvfault.dynamics.contact.errors import pack_errors
 from rvfault.dynamics.contact.solver import simulate_contact
 from rvfault.dynamics.parts.kinematics import kinematics
@@ -63,11 +63,8 @@ def test_kernel_contact_equals_the_numpy_contact_law():
                                    "pin_force_resultant", "pin_load_moments",
                                    "main_bearing_force", "sun_reaction", "mesh_force"))
     th = OP.input_speed * r.t
-    l, h, normal = pin_terms(SYS, pack_errors(unit, G), th)
-    B = SYS.disc_vectors
-    s = np.einsum("ka,at->tk", B, r.angle[0])
-    sd = np.einsum("ka,at->tk", B, r.velocity[0])
-    f, M, _ = disc_moments(SYS, s, sd, np.moveaxis(l, 0, 1), np.moveaxis(h[0], 0, 1))
+    f, loads, normal = state_pin_loads(SYS, pack_errors(unit, G), th, r.angle[0], r.velocity[0])
+    M = loads[:, :G.n_discs]
     assert np.all(f >= 0.0)                                        # no tension, ever
     np.testing.assert_allclose(M.T[:, 1:], r.cycloid_moment[0][:, 1:], rtol=1e-9)
     np.testing.assert_array_equal(np.count_nonzero(f > 0, axis=-1).T[:, 1:],
@@ -92,12 +89,26 @@ def test_kernel_contact_equals_the_numpy_contact_law():
 
 
 def test_against_scipy_reference_short():
-    # 2 ms of a unit with 2 µm errors of every kind at rated load, from a settled state of the
-    # run (pre-rolled 50 ms), against LSODA rtol 1e-9 on the same equations (numpy rhs):
-    # dynamic parts within 1 % (issue 10, item 4; measured 0.5 %, 0.13 %, 0.12 %)
-    c = settled_comparison(SYS, _random_unit(0), T_IN, 0.002)
+    # 10 ms of a unit with 2 µm errors of every kind at rated load, from a settled state of the
+    # run (pre-rolled 50 ms), against LSODA rtol 1e-9 on the same equations (numpy rhs, the
+    # discs' radial coordinates included). Below the 4.1 kHz anti-aliasing cutoff of the
+    # datasets (8th-order Butterworth on both, outer eighths dropped) within 1 %. Full band the
+    # sun-planet force is off by about 2 % (measured 2.1 %, at the default 25 µs step; 0.15 %
+    # with 8 substeps, 0.01 % with 32: a step error, not a model one): its small dynamic part
+    # (0.2 N rms on 233 N) carries the 4.9-5.0 kHz input-shaft/planet modes, which the period
+    # correction leaves out for the paper reducer (they move with the mesh stiffness) and
+    # which the discs' radial modes (5.4 kHz) now excite; 3 % bounds it.
+    import scipy.signal
+
+    c = settled_comparison(SYS, _random_unit(0), T_IN, 0.01)
+    sos = scipy.signal.butter(8, 4096.0, fs=c["fast"].fs, output="sos")
+    n = c["fast"].t.size
+    keep = slice(n // 8, n - n // 8)
     for name, err in c["errors"].items():
-        assert err < 0.01, name
+        assert err < 0.03, name
+        a = scipy.signal.sosfiltfilt(sos, getattr(c["fast"], name), axis=-1)[..., keep]
+        b = scipy.signal.sosfiltfilt(sos, getattr(c["reference"], name), axis=-1)[..., keep]
+        assert dynamic_rel_error(a, b) < 0.01, name
 
 
 @pytest.mark.slow
@@ -351,8 +362,10 @@ def test_disc_mass_table_keeps_the_disc_modes_period_over_the_pin_stiffness():
 def test_disc_mass_correction_against_the_reference_where_a_disc_comes_down_to_one_pin():
     # rv81, a 10x cycloid-pitch unit at 25 % load (a disc on 1-3 pins at times: its modes fall
     # from 6.5 to about 3 kHz), 10 ms from a settled state against LSODA rtol 1e-9 on the grid
-    # of the benchmark dataset (24.4 µs): measured 0.66 % on the sun-planet force's dynamic part
-    # with the disc-mass table, 3.08 % with the nominal correction alone (its table zeroed)
+    # of the benchmark dataset (24.4 µs): with the discs' radial coordinates measured 1.16 % on
+    # the sun-planet force's dynamic part full band with the disc-mass table (0.66 % when the
+    # discs were radially rigid), 3.81 % with the nominal correction alone (its table zeroed);
+    # the table must at least halve the error, and below the 4.1 kHz cutoff keep it within 1 %
     import rvfault.dynamics.contact.solver as cs
     from rvfault.dynamics.contact.reference import simulate_contact_reference
     from rvfault.dynamics.presets import get_preset
@@ -381,4 +394,11 @@ def test_disc_mass_correction_against_the_reference_where_a_disc_comes_down_to_o
     finally:
         cs.disc_mass_table = table
     err_plain = dynamic_rel_error(plain.mesh_force, ref.mesh_force)
-    assert err < 0.01 and err_plain > 2 * err, (err, err_plain)
+    assert err < 0.015 and err_plain > 2 * err, (err, err_plain)
+    import scipy.signal
+
+    sos = scipy.signal.butter(8, 4096.0, fs=fs, output="sos")
+    keep = slice(fast.t.size // 8, fast.t.size - fast.t.size // 8)
+    band = dynamic_rel_error(scipy.signal.sosfiltfilt(sos, fast.mesh_force)[..., keep],
+                             scipy.signal.sosfiltfilt(sos, ref.mesh_force)[..., keep])
+    assert band < 0.01, band

@@ -46,6 +46,26 @@ def dynamic_rel_error(x: np.ndarray, ref: np.ndarray) -> float:
     return float(np.sqrt(np.mean((xd - rd) ** 2)) / np.sqrt(np.mean(rd ** 2)))
 
 
+#: The datasets' anti-aliasing cutoff [Hz] below which the solver's accuracy is stated.
+RECORD_BAND_HZ = 4096.0
+
+
+def band_errors(fast, reference, names=("mesh_force", "cycloid_moment", "transmission_error"),
+                band_hz: float = RECORD_BAND_HZ) -> dict:
+    """:func:`dynamic_rel_error` of each channel below ``band_hz``: both solutions low-passed
+    (8th-order Butterworth, zero phase), the outer eighths of the record dropped (the filter's
+    edge transients); what a dataset recorded at 2.5 × ``band_hz`` holds."""
+    import scipy.signal
+
+    sos = scipy.signal.butter(8, band_hz, fs=fast.fs, output="sos")
+    n = fast.t.size
+    keep = slice(n // 8, n - n // 8)
+    return {name: dynamic_rel_error(
+        scipy.signal.sosfiltfilt(sos, getattr(fast, name), axis=-1)[..., keep],
+        scipy.signal.sosfiltfilt(sos, getattr(reference, name), axis=-1)[..., keep])
+        for name in names}
+
+
 def liftoff_unit(geometry, amplitude: float = 150e-6, seed: int = 3):
     """A unit with a large once-per-revolution pin-hole error (cumulative pitch) [m].
 

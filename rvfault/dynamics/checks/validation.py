@@ -226,16 +226,26 @@ def format_report(rep: dict) -> str:
 # ---------------------------------------------------------------- contact model's own checks
 
 #: Keys of the contact-model checks in ``rvfault validate --json``.
-CONTACT_CHECK_KEYS = ("rigidity_nm_per_arcmin", "lost_motion_arcmin", "loaded_pins_mean",
-                      "healthy_te_rms_arcsec", "healthy_te_pp_arcsec",
-                      "healthy_te_rms_without_order1_arcsec", "reducer_te_rms_arcsec",
-                      "cycloid_orders_39_40_arcsec")
+CONTACT_CHECK_KEYS = ("reducer_te_rms_arcsec", "healthy_te_rms_without_order1_arcsec",
+                      "cycloid_orders_39_40_arcsec", "rigidity_nm_per_arcmin",
+                      "lost_motion_arcmin", "loaded_pins_mean", "healthy_pin_force_ratio",
+                      "healthy_backflank_pins", "healthy_te_rms_arcsec", "healthy_te_pp_arcsec")
+
+#: What a row's verdict can be: inside/outside an independent range, matched because an input
+#: was fitted to it, matched because a sensor property was sized from it, or a figure without
+#: a reference.
+STATUSES = ("pass", "fail", "fitted", "by construction", "info")
 
 
-def _check(value, lo, hi, unit, source, note=""):
+def _check(value, lo, hi, unit, source, note="", status=None):
+    """One row; ``status`` overrides pass/fail where the figure is not an independent check
+    (``fitted``: a model input was fitted to it; ``by construction``: a sensor was sized from
+    it). ``ok`` stays the range test, so a fitted row that leaves its range is still seen."""
     ok = bool((lo is None or value >= lo) and (hi is None or value <= hi))
+    if status is None:
+        status = "info" if lo is None and hi is None else "pass" if ok else "fail"
     return {"value": float(value), "range": [lo, hi], "unit": unit, "ok": ok, "source": source,
-            "note": note}
+            "note": note, "status": status}
 
 
 def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_units: int = 8,
@@ -269,9 +279,10 @@ def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_unit
     """
     from .calibration import (MEASURED, RIG_ENCODER_ECCENTRICITY_RATIO, RIG_ENCODER_RADIUS,
                               healthy_te_statistics)
+    from ..contact.budget import stiffness_budget
     from ..contact.model import contact_system
-    from ..contact.statics import stiffness_report
-    from ..presets import get_preset
+    from ..contact.statics import pin_preload, stiffness_report
+    from ..presets import crank_path_of, get_preset
 
     preset = get_preset(reducer)
     if preset.catalogue is None:
@@ -281,6 +292,11 @@ def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_unit
     cat, g = preset.catalogue, preset.design.geometry
     system = contact_system(preset.design, preset.stage)
     rep = stiffness_report(system, rated_input_torque=preset.rated_input_torque, n_angles=16)
+    budget = stiffness_budget(system, preset.rated_input_torque, crank_path_of(preset),
+                              n_angles=8)
+    preload = pin_preload(system, preset.rated_input_torque, n_units=max(n_units, 8),
+                          tolerances=tolerances)
+    fitted = [r["element"] for r in budget["rows"] if r["fitted"]]
     te = healthy_te_statistics(reducer=reducer, tolerances=tolerances, n_units=n_units,
                                seed=seed, n_angles=n_angles)
     rig = healthy_te_statistics(reducer=reducer, tolerances=tolerances, n_units=n_units,
@@ -293,10 +309,27 @@ def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_unit
     rig_pp = np.array([u["pp"] for u in rig["units"]])
     m = MEASURED
     e_um = RIG_ENCODER_ECCENTRICITY_RATIO * RIG_ENCODER_RADIUS * 1e6
+    calibrated = tolerances == "calibrated"
     return {
         "rigidity_nm_per_arcmin": _check(
             rep["rigidity_nm_per_arcmin"], *cat.rigidity_range, "N·m/arcmin", cat.source,
-            "slope between 50 % and 100 % rated torque, input locked, mean over a mesh period"),
+            "slope between 50 % and 100 % rated torque, input locked, mean over a mesh period"
+            + (f"; fitted: {', '.join(fitted)} holds {100 * budget['fitted_share']:.1f} % of "
+               f"the compliance, set so the linear model meets the catalogue; without it the "
+               f"parts give about {budget['rigidity_nm_per_arcmin'] / (1 - budget['fitted_share']):.0f}"
+               " N·m/arcmin" if fitted else ""),
+            status="fitted" if fitted else None),
+        "healthy_pin_force_ratio": _check(
+            preload["healthy_pin_force_ratio"], None, 1.5, "-",
+            "a healthy unit carries its load on the pins as a perfect one does (issue 20)",
+            f"sum of pin forces of {preload['n_units']} '{tolerances}' units at "
+            f"{100 * preload['loads'][0]:g} % rated load over the perfect unit's, median; > 1: "
+            "the part errors' interference preloads the pins"),
+        "healthy_backflank_pins": _check(
+            preload["healthy_backflank_pins"], None, None, "pins per disc",
+            "computed (no reference)",
+            "back-flank pins in contact (arm against the load), healthy units, mean; a perfect "
+            "unit has none"),
         "lost_motion_arcmin": _check(
             rep["lost_motion_arcmin"], None, cat.lost_motion_max, "arcmin", cat.source,
             f"output rotation between ±{100 * cat.lost_motion_torque_fraction:g} % rated "
@@ -310,12 +343,13 @@ def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_unit
             float(rig_rms.mean()), m.rms / 1.5, m.rms * 1.5, "arcsec", m.source,
             f"as the measuring rig reads it: mean of {n_units} '{tolerances}' units (sd "
             f"{rig_rms.std():.2f}) at {100 * te['load_fraction']:g} % rated load, output encoder "
-            f"{e_um:.1f} µm eccentric on a {RIG_ENCODER_RADIUS * 1e3:g} mm scale (the measured "
-            "order-1 line, by "
-            f"construction; the units' own order 1 is {o1.mean():.2f} arcsec)"),
+            f"{e_um:.1f} µm eccentric on a {RIG_ENCODER_RADIUS * 1e3:g} mm scale (a sensor "
+            "property sized from the measured order-1 line, which alone is most of this rms; "
+            f"the units' own order 1 is {o1.mean():.2f} arcsec)", status="by construction"),
         "healthy_te_pp_arcsec": _check(
             float(rig_pp.mean()), m.pp / 1.5, m.pp * 1.5, "arcsec", m.source,
-            f"peak-to-peak as the rig reads it, mean (sd {rig_pp.std():.2f})"),
+            f"peak-to-peak as the rig reads it, mean (sd {rig_pp.std():.2f}); the rig encoder's "
+            "order-1 line sized from the measurement", status="by construction"),
         "healthy_te_rms_without_order1_arcsec": _check(
             rest, m.rms_without_order1 / 1.5, m.rms_without_order1 * 1.5, "arcsec", m.source,
             "the reducer's own TE: √(rms² − a1²/2) per unit, mean; measured √(44² − 62²/2)"),
@@ -327,7 +361,10 @@ def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_unit
             te["geomean_39_40"], m.cycloid_range[0] / 2, m.cycloid_range[1] * 2, "arcsec",
             m.source, f"geometric mean of the orders 39 ({te['mean']['order_39']:.2f}) and 40 "
             f"({te['mean']['order_40']:.2f}) over the units; measured "
-            f"{m.cycloid_range[0]:g}-{m.cycloid_range[1]:g} each"),
+            f"{m.cycloid_range[0]:g}-{m.cycloid_range[1]:g} each"
+            + ("; the 'calibrated' tolerances are scaled to this target" if calibrated else ""),
+            status="fitted" if calibrated else None),
+        "stiffness_budget": budget,
         "settings": {"reducer": reducer, "tolerances": tolerances, "n_units": n_units,
                      "seed": seed, "n_angles": n_angles, "load_fraction": te["load_fraction"]},
     }
@@ -338,13 +375,28 @@ def format_contact_checks(checks: dict) -> str:
     s = checks["settings"]
     lines = [f"contact model checks: {s['reducer']} preset, tolerances {s['tolerances']!r} "
              f"({s['n_units']} healthy units)",
-             f"{'check':38s} {'model':>10s} {'range':>16s} {'verdict':>8s}"]
+             f"{'check':38s} {'model':>10s} {'range':>16s} {'verdict':>15s}"]
     for key in CONTACT_CHECK_KEYS:
         c = checks[key]
         lo, hi = c["range"]
         rng = ("-" if lo is None and hi is None else f"<= {hi:.3g}" if lo is None
                else f">= {lo:.3g}" if hi is None else f"{lo:.3g}-{hi:.3g}")
-        verdict = "info" if lo is None and hi is None else "pass" if c["ok"] else "FAIL"
-        lines.append(f"{key:38s} {c['value']:10.3f} {rng:>16s} {verdict:>8s}")
+        verdict = c["status"].upper() if c["status"] == "fail" else c["status"]
+        lines.append(f"{key:38s} {c['value']:10.3f} {rng:>16s} {verdict:>15s}")
     lines += [f"- {key}: {checks[key]['note']}" for key in CONTACT_CHECK_KEYS]
+    lines += ["", "verdicts: pass/fail = inside/outside an independent range; fitted = a model "
+              "input was fitted to this figure; by construction = a sensor was sized from it",
+              "", format_budget(checks["stiffness_budget"])]
+    return "\n".join(lines)
+
+
+def format_budget(budget: dict) -> str:
+    """The stiffness budget of :func:`rvfault.dynamics.contact.budget.stiffness_budget` as a
+    plain-text table."""
+    lines = [f"torsional stiffness budget at rated load (input held; tangent rigidity "
+             f"{budget['rigidity_nm_per_arcmin']:.1f} N·m/arcmin):",
+             f"{'element':44s} {'stiffness':>12s} {'share':>7s}  source"]
+    for r in budget["rows"]:
+        k = "-" if r["stiffness"] is None else f"{r['stiffness']:.3g} {r['unit']}"
+        lines.append(f"{r['element']:44s} {k:>12s} {100 * r['share']:6.1f}%  {r['source']}")
     return "\n".join(lines)

@@ -8,6 +8,8 @@
   crank.
 - ``statics``: quasi-static equilibrium (one state, sweeps), the stage stiffness and the
   stiffness report.
+- ``budget``: the torsional stiffness budget, each element's share of the output compliance
+  at rated load.
 - ``period_correction``: the trapezoidal step's period error removed by a modal mass
   correction and the disc-mass table.
 - ``solver``: ``simulate_contact``, the implicit Newmark integration with lift-off

@@ -17,35 +17,75 @@ TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True, fastmath=True)
-def _disc_moment(s, s_prev, sd_prev, h, l, hp, kn, cn, ramp, out):
-    """Moment, its derivative in s, the pin count and the pins' tangent stiffness Σ k_n l²
-    of one disc at trial s (Newmark rate), over every pin, branch-free (the loop vectorises):
-    compression-only pins with the damping ramp of
-    :func:`rvfault.dynamics.contact.cycloid.pin_forces`."""
+def _disc_load(s, u, s_prev, u_prev, sd_prev, ud_prev, h, l, mr, hp, kn, cn, ramp, out):
+    """The pins' loads on one disc at trial (s, u) (Newmark rates), over every pin, branch-free
+    (the loop vectorises): compression-only pairs ``δ = l s + m u − h`` with the damping ramp
+    of :func:`rvfault.dynamics.contact.cycloid.pin_contact_forces`.
+
+    out: moment Σ f l, radial load Σ f m, ∂M/∂s, ∂M/∂u (= ∂P/∂s), ∂P/∂u, the pin count and
+    the pins' tangent stiffness Σ k_n l². Returns the rates (ṡ, u̇)."""
     g2 = 2.0 / h
     sd = g2 * (s - s_prev) - sd_prev
+    ud = g2 * (u - u_prev) - ud_prev
     inv_r = 1.0 / ramp
     M = 0.0
-    dM = 0.0
+    P = 0.0
+    dMs = 0.0
+    dMu = 0.0
+    dPu = 0.0
     count = 0.0
     kt = 0.0
     for i in range(l.shape[0]):
         li = l[i]
-        d = li * s - hp[i]
-        u = d * inv_r
-        w = min(u, 1.0)
-        f = kn * d + cn * li * sd * w
-        df = kn * li + cn * li * (g2 * w + (sd * li * inv_r if u < 1.0 else 0.0))
+        mi = mr[i]
+        d = li * s + mi * u - hp[i]
+        rate = li * sd + mi * ud
+        x = d * inv_r
+        w = min(x, 1.0)
+        f = kn * d + cn * rate * w
+        a = kn + cn * (g2 * w + (rate * inv_r if x < 1.0 else 0.0))     # ∂f/∂δ along z
         on = (d > 0.0) & (f > 0.0)
         M += f * li if on else 0.0
-        dM += df * li if on else 0.0
+        P += f * mi if on else 0.0
+        dMs += a * li * li if on else 0.0
+        dMu += a * li * mi if on else 0.0
+        dPu += a * mi * mi if on else 0.0
         count += 1.0 if on else 0.0
         kt += kn * li * li if on else 0.0
     out[0] = M
-    out[1] = dM
-    out[2] = count
-    out[3] = kt
-    return sd
+    out[1] = P
+    out[2] = dMs
+    out[3] = dMu
+    out[4] = dPu
+    out[5] = count
+    out[6] = kt
+    return sd, ud
+
+
+@njit(cache=True, fastmath=True)
+def _same_state(s, u, s_prev, u_prev, sd_prev, ud_prev, s0, u0, h, l, mr, hp, kn, cn, ramp):
+    """True if no pair changes state between the trial (s0, u0) and (s, u): each pair's
+    contact flags (δ > 0, f > 0) agree and neither point lies in the damping ramp, where the
+    force is not linear in z. Then the loads are linear between the two points and the
+    Newton step from (s0, u0) was exact."""
+    g2 = 2.0 / h
+    sd = g2 * (s - s_prev) - sd_prev
+    ud = g2 * (u - u_prev) - ud_prev
+    sd0 = g2 * (s0 - s_prev) - sd_prev
+    ud0 = g2 * (u0 - u_prev) - ud_prev
+    bad = 0
+    for i in range(l.shape[0]):
+        li = l[i]
+        mi = mr[i]
+        d = li * s + mi * u - hp[i]
+        d0 = li * s0 + mi * u0 - hp[i]
+        f = kn * d + cn * (li * sd + mi * ud)
+        f0 = kn * d0 + cn * (li * sd0 + mi * ud0)
+        on = (d > 0.0) & (f > 0.0)
+        on0 = (d0 > 0.0) & (f0 > 0.0)
+        ramp_ = ((d > 0.0) & (d < ramp)) | ((d0 > 0.0) & (d0 < ramp))
+        bad += 1 if (on != on0) | ramp_ else 0
+    return bad == 0
 
 
 @njit(cache=True, fastmath=True)
@@ -141,6 +181,38 @@ def _invert_small(A, out, work):
 
 
 @njit(cache=True, fastmath=True)
+def _solve_small(A, b):
+    """b = A⁻¹ b in place by Gaussian elimination with partial pivoting (A is overwritten; small
+    systems, no allocation): a quarter of the work of :func:`_invert_small` and a product."""
+    m = A.shape[0]
+    for c in range(m):
+        p = c
+        for i in range(c + 1, m):
+            if abs(A[i, c]) > abs(A[p, c]):
+                p = i
+        if p != c:
+            for j in range(c, m):
+                t = A[c, j]
+                A[c, j] = A[p, j]
+                A[p, j] = t
+            t = b[c]
+            b[c] = b[p]
+            b[p] = t
+        inv = 1.0 / A[c, c]
+        for i in range(c + 1, m):
+            f = A[i, c] * inv
+            if f != 0.0:
+                for j in range(c + 1, m):
+                    A[i, j] -= f * A[c, j]
+                b[i] -= f * b[c]
+    for c in range(m - 1, -1, -1):
+        acc = b[c]
+        for j in range(c + 1, m):
+            acc -= A[c, j] * b[j]
+        b[c] = acc / A[c, c]
+
+
+@njit(cache=True, fastmath=True)
 def _woodbury(kv, k_mean, Gaa, Gab, Gbb, Za, Zb, P, Pinv, Pwork, PG, W, H):
     """Woodbury pieces of the mesh stiffnesses kv: P = (I + ΔK Gaa)⁻¹ ΔK, W, H (in place)."""
     nc = P.shape[0]
@@ -177,7 +249,8 @@ def _woodbury(kv, k_mean, Gaa, Gab, Gbb, Za, Zb, P, Pinv, Pwork, PG, W, H):
 @njit(cache=True, fastmath=True)
 def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                   k_mean, k_harm, mesh_ph, c_mesh,
-                  orb_vec, orb_k, orb_c, rot_vec, rot_k, rot_c, load_vec, motor_vec, k_mot, c_mot,
+                  orb_vec, orb_k, orb_c, rot_vec, rot_k, rot_c, rad_k, rad_c, irad, ic,
+                  load_vec, motor_vec, k_mot, c_mot,
                   ratio, zp, zg, z1, ecc, K1, alpha_p,
                   drp, drrp, kn, cn, ramp,
                   T, pin_err, lobe_err, disc_err, ecc_err, hole_err, main_err, sun_err, planet_err,
@@ -190,10 +263,10 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
     R = T.shape[0]
     n = Mm.shape[0]
     nc = Ua.shape[0]
-    nd = B.shape[0]
+    nz = B.shape[0]                                    # contact coordinates: s_k, then u_k
+    nd = nz // 2
     n_steps = theta.shape[0] - 1
     n_h = k_harm.shape[0]
-    ic = n - 1                                         # carrier is the last coordinate
     Gaa = Ua @ Za
     Gab = Ua @ Zb
     Gbb = B @ Zb
@@ -218,6 +291,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
         sg[i] = math.sin(TWO_PI * i / zp)
     # shared per step
     l = np.empty((nd, zp))
+    mr = np.empty((nd, zp))
     gap = np.empty((nd, zp))
     nx = np.empty((nd, zp))
     ny = np.empty((nd, zp))
@@ -234,30 +308,30 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
     P = np.empty((nc, nc))
     Pinv = np.empty((nc, nc))
     Pwork = np.empty((nc, nc))
-    PG = np.empty((nc, nd))
-    W = np.empty((n, nd))
+    PG = np.empty((nc, nz))
+    W = np.empty((n, nz))
     y = np.empty(n)
     qn = np.empty(n)
-    Jinv = np.empty((nd, nd))
-    Jwork = np.empty((nd, nd))
-    fres2 = np.empty(nd)
-    H = np.empty((nd, nd))
+    Jinv = np.empty((nz, nz))
+    Jwork = np.empty((nz, nz))
+    fres2 = np.empty(nz)
+    H = np.empty((nz, nz))
     # a cracked tooth: that run's own mesh stiffness and Woodbury pieces while it meshes
     kr = np.empty(nc)
     Pr = np.empty((nc, nc))
     Pinvr = np.empty((nc, nc))
     Pworkr = np.empty((nc, nc))
-    PGr = np.empty((nc, nd))
-    Wr = np.empty((n, nd))
-    Hr = np.empty((nd, nd))
+    PGr = np.empty((nc, nz))
+    Wr = np.empty((n, nz))
+    Hr = np.empty((nz, nz))
     n_tab = crack_tab.shape[1]
     # per run state
     q = q0                                             # updated in place: the final state
     v = v0
     a = np.zeros((R, n))
-    s_old = np.zeros((R, nd))
-    sd_old = np.zeros((R, nd))
-    Mk = np.zeros((R, nd))
+    s_old = np.zeros((R, nz))
+    sd_old = np.zeros((R, nz))
+    Mk = np.zeros((R, nz))                             # the pins' moments, then radial loads
     cnt = np.zeros((R, nd))
     pins_min[:, :] = 1e9
     # scratch
@@ -269,26 +343,31 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
     eps_mesh = np.empty(nc)
     eps_orb = np.empty((nc, nd))
     eps_rot = np.empty((nc, nd))
+    eps_rad = np.empty((nc, nd))
     ux = np.empty(nd)
     uy = np.empty(nd)
-    cbuf = np.empty(4)
-    # disc-mass correction: c_k b_k b_kᵀ added to the mass (c_k follows the pins' stiffness)
-    cdm = np.zeros((R, nd))
-    sdd_old = np.zeros((R, nd))
-    Mtot = np.empty(nd)
+    cbuf = np.empty(7)
+    # disc-mass correction: c_k b_k b_kᵀ added to the mass (c_k follows the pins' stiffness);
+    # on the disc rows only (the radial rows keep c = 0)
+    cdm = np.zeros((R, nz))
+    sdd_old = np.zeros((R, nz))
+    Mtot = np.empty(nz)
     ktl = np.zeros(nd)
     MBt = Minv @ B.T
     Gm = B @ MBt
-    zq = np.empty(nd)
-    s = np.empty(nd)
-    sd = np.empty(nd)
-    Md = np.empty(nd)
-    dMd = np.empty(nd)
-    Jf = np.empty((nd, nd))
-    fres = np.empty(nd)
+    zq = np.empty(nz)
+    s = np.empty(nz)
+    sd = np.empty(nz)
+    Md = np.empty(nz)
+    dMs = np.empty(nd)
+    dMu = np.empty(nd)
+    dPu = np.empty(nd)
+    Jf = np.empty((nz, nz))
+    fres = np.empty(nz)
     ua = np.empty(nc)
     tmp = np.empty(nc)
-    gv = np.empty(nd)
+    gv = np.empty(nz)
+    zt = np.empty(nz)
     fp = np.zeros(nc)
     Pxk = np.zeros(nd)
     Pyk = np.zeros(nd)
@@ -365,6 +444,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                 gap[k, i] = drrp - drp * (1.0 - K1 * cphi) * iS
                 nx[k, i] = (K1 * cb[k] - cg[i]) * iS
                 ny[k, i] = (K1 * sb[k] - sg[i]) * iS
+                mr[k, i] = -(cb[k] * nx[k, i] + sb[k] * ny[k, i])     # m = −ê_k·n̂
                 cr[k, i] = (K1 * cphi - 1.0) * iS
                 ct[k, i] = K1 * sphi * iS
             # lobe facing pin i: x = z_g (γ_i − θ_d)/(2π) + k/n_d, rounded, modulo z_g
@@ -425,8 +505,6 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                 else:
                     mx += db * brg[r, 2]
                     my += db * brg[r, 3]
-            for k in range(nd):
-                ux[k] = 0.0
             for j in range(nc):
                 hr_ = hole_err[r, j, 0]
                 ht_ = hole_err[r, j, 1]
@@ -442,7 +520,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                     Dy = ey + hy + my
                     eps_orb[j, k] = Dx * sb[k] - Dy * cb[k]
                     eps_rot[j, k] = Dx * sps[j] - Dy * cps[j]
-                    ux[k] += (Dx * cb[k] + Dy * sb[k]) / nc
+                    eps_rad[j, k] = -(Dx * cb[k] + Dy * sb[k])
                 sx = sun_err[r, 0] * cT - sun_err[r, 1] * sT
                 sy = sun_err[r, 0] * sT + sun_err[r, 1] * cT
                 px = planet_err[r, j, 0] * cb0 + planet_err[r, j, 1] * sb0
@@ -451,9 +529,9 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                 ly = math.cos(alpha_p) * cps[j] + math.sin(alpha_p) * sps[j]
                 eps_mesh[j] = (sx - hx - mx - px) * lx + (sy - hy - my - py) * ly
             for k in range(nd):
-                rad = ux[k]
-                ux[k] = rad * cb[k] + disc_err[r, k, 0] * cH - disc_err[r, k, 1] * sH
-                uy[k] = rad * sb[k] + disc_err[r, k, 0] * sH + disc_err[r, k, 1] * cH
+                # the profile's offset from the disc's centre (its runout, turning with it)
+                ux[k] = disc_err[r, k, 0] * cH - disc_err[r, k, 1] * sH
+                uy[k] = disc_err[r, k, 0] * sH + disc_err[r, k, 1] * cH
                 # gap of every pin: h_i = gap_i − e_i (errors projected on the pin normal)
                 uxk = ux[k]
                 uyk = uy[k]
@@ -473,10 +551,13 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
             # error forces −k ε a on the (sparse) element vectors
             for k in range(nd):
                 wr = 0.0
+                wu = 0.0
                 for j in range(nc):
                     wr -= rot_k[j] * eps_rot[j, k]
+                    wu -= rad_k[j] * eps_rad[j, k]
                 for p in range(rot_nz.shape[1]):
                     F[rot_nz[k, p]] += wr * rot_vec[k, rot_nz[k, p]]
+                F[irad[k]] += wu
             for j in range(nc):
                 w = -kr[j] * eps_mesh[j]
                 for p in range(mesh_nz.shape[1]):
@@ -487,24 +568,29 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                         F[orb_nz[j, k, p]] += wo * orb_vec[j, k, orb_nz[j, k, p]]
             if m == 0:
                 # initial acceleration from the equations of motion
-                for k in range(nd):
+                for k in range(nz):
                     sk = 0.0
                     sdk = 0.0
                     for i in range(n):
                         sk += B[k, i] * q[r, i]
                         sdk += B[k, i] * v[r, i]
-                    # evaluate with the rate sdk: s_prev chosen so that the Newmark rate is sdk
-                    _disc_moment(sk, sk, -sdk, h, l[k], hp[k], kn, cn, ramp, cbuf)
-                    Mk[r, k] = cbuf[0]
-                    cnt[r, k] = cbuf[2]
-                    cdm[r, k] = _disc_mass(cbuf[3], tab_inv_dk, tab_c)
                     s_old[r, k] = sk
                     sd_old[r, k] = sdk
+                for k in range(nd):
+                    # evaluate with the rates: z_prev chosen so that the Newmark rate is ż
+                    sk = s_old[r, k]
+                    uk = s_old[r, nd + k]
+                    _disc_load(sk, uk, sk, uk, -sd_old[r, k], -sd_old[r, nd + k], h, l[k],
+                               mr[k], hp[k], kn, cn, ramp, cbuf)
+                    Mk[r, k] = cbuf[0]
+                    Mk[r, nd + k] = cbuf[1]
+                    cnt[r, k] = cbuf[5]
+                    cdm[r, k] = _disc_mass(cbuf[6], tab_inv_dk, tab_c)
                 for i in range(n):
                     acc = F[i]
                     for j2 in range(n):
                         acc -= K0[i, j2] * q[r, j2] + C[i, j2] * v[r, j2]
-                    for k in range(nd):
+                    for k in range(nz):
                         acc -= B[k, i] * Mk[r, k]
                     rhs[i] = acc
                 for j in range(nc):
@@ -519,26 +605,26 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                         acc += Minv[i, j2] * rhs[j2]
                     a[r, i] = acc
                 # (M + Bᵀ C B)⁻¹ = M⁻¹ − M⁻¹Bᵀ (I + C G)⁻¹ C B M⁻¹, G = B M⁻¹ Bᵀ
-                for k in range(nd):
+                for k in range(nz):
                     acc = 0.0
                     for i in range(n):
                         acc += B[k, i] * a[r, i]
                     zq[k] = cdm[r, k] * acc
-                    for k2 in range(nd):
+                    for k2 in range(nz):
                         Jf[k, k2] = cdm[r, k] * Gm[k, k2]
                     Jf[k, k] += 1.0
                 _invert_small(Jf, Jinv, Jwork)
-                for k in range(nd):
+                for k in range(nz):
                     acc = 0.0
-                    for k2 in range(nd):
+                    for k2 in range(nz):
                         acc += Jinv[k, k2] * zq[k2]
                     fres2[k] = acc
                 for i in range(n):
                     acc = 0.0
-                    for k in range(nd):
+                    for k in range(nz):
                         acc += MBt[i, k] * fres2[k]
                     a[r, i] -= acc
-                for k in range(nd):
+                for k in range(nz):
                     acc = 0.0
                     for i in range(n):
                         acc += B[k, i] * a[r, i]
@@ -573,73 +659,89 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                     for j in range(nc):
                         acc += Za[i, j] * tmp[j]
                     y[i] -= acc
-                for k in range(nd):
+                for k in range(nz):
                     acc = 0.0
                     for i in range(n):
                         acc += B[k, i] * y[i]
-                    fres[k] = acc                      # s0
+                    fres[k] = acc                      # z0
                     s[k] = s_old[r, k] + h * sd_old[r, k]
                 converged = False
                 it = 0
                 while it < 80:
                     it += 1
                     for k in range(nd):
-                        sd[k] = _disc_moment(s[k], s_old[r, k], sd_old[r, k], h, l[k], hp[k],
-                                             kn, cn, ramp, cbuf)
+                        sd[k], sd[nd + k] = _disc_load(
+                            s[k], s[nd + k], s_old[r, k], s_old[r, nd + k], sd_old[r, k],
+                            sd_old[r, nd + k], h, l[k], mr[k], hp[k], kn, cn, ramp, cbuf)
                         Md[k] = cbuf[0]
-                        dMd[k] = cbuf[1]
-                        cnt[r, k] = cbuf[2]
-                        kt_last = cbuf[3]
+                        Md[nd + k] = cbuf[1]
+                        dMs[k] = cbuf[2]
+                        dMu[k] = cbuf[3]
+                        dPu[k] = cbuf[4]
+                        cnt[r, k] = cbuf[5]
+                        ktl[k] = cbuf[6]
                         # inertia c s̈ of the disc-mass correction (Newmark s̈, linear in s)
                         ck = cdm[r, k]
                         Md[k] += ck * (4.0 / (h * h) * (s[k] - s_old[r, k])
                                        - 4.0 / h * sd_old[r, k] - sdd_old[r, k])
-                        dMd[k] += ck * 4.0 / (h * h)
-                        ktl[k] = kt_last
-                    # residual g = s + H M − s0 and Jacobian I + H diag(dM)
-                    step = 0.0
+                        dMs[k] += ck * 4.0 / (h * h)
+                    # residual g = z + H G − z0 and Jacobian I + H ∂G/∂z (2x2 blocks per disc)
                     scale = 0.0
-                    for k in range(nd):
-                        acc = s[k] - fres[k]
-                        for k2 in range(nd):
-                            acc += Hu[k, k2] * Md[k2]
-                            Jf[k, k2] = Hu[k, k2] * dMd[k2]
-                        Jf[k, k] += 1.0
-                        gv[k] = acc
-                    if nd == 2:
-                        det = Jf[0, 0] * Jf[1, 1] - Jf[0, 1] * Jf[1, 0]
-                        d0 = (Jf[1, 1] * gv[0] - Jf[0, 1] * gv[1]) / det
-                        d1 = (Jf[0, 0] * gv[1] - Jf[1, 0] * gv[0]) / det
-                        gv[0] = d0
-                        gv[1] = d1
-                    else:
-                        _invert_small(Jf, Jinv, Jwork)
+                    for i2 in range(nz):
+                        acc = s[i2] - fres[i2]
+                        for k2 in range(nz):
+                            acc += Hu[i2, k2] * Md[k2]
+                        gv[i2] = acc
                         for k in range(nd):
-                            acc = 0.0
-                            for k2 in range(nd):
-                                acc += Jinv[k, k2] * gv[k2]
-                            fres2[k] = acc
-                        for k in range(nd):
-                            gv[k] = fres2[k]
+                            Jf[i2, k] = Hu[i2, k] * dMs[k] + Hu[i2, nd + k] * dMu[k]
+                            Jf[i2, nd + k] = Hu[i2, k] * dMu[k] + Hu[i2, nd + k] * dPu[k]
+                        Jf[i2, i2] += 1.0
+                    _solve_small(Jf, gv)
                     damp = 0.5 if it > 30 else 1.0
+                    for i2 in range(nz):
+                        zt[i2] = s[i2]
+                        s[i2] -= damp * gv[i2]
+                    if it == 1:
+                        # piecewise linear: the first step is exact if no pair changed state
+                        same = True
+                        for k in range(nd):
+                            if not _same_state(s[k], s[nd + k], s_old[r, k], s_old[r, nd + k],
+                                               sd_old[r, k], sd_old[r, nd + k], zt[k],
+                                               zt[nd + k], h, l[k], mr[k], hp[k], kn, cn,
+                                               ramp):
+                                same = False
+                                break
+                        if same:
+                            converged = True
+                            break
                     for k in range(nd):
-                        s[k] -= damp * gv[k]
-                        step = max(step, abs(gv[k]))
                         scale = max(scale, abs(s[k]))
-                    if step <= 1e-13 * scale + 1e-20:
+                    # the radial rows [m] are checked against the disc rows [rad] times the
+                    # pins' arm scale (e z_g): both then compare approaches [m]
+                    ok = True
+                    for k in range(nd):
+                        if abs(gv[k]) > 1e-13 * scale + 1e-20:
+                            ok = False
+                        if abs(gv[nd + k]) > 1e-13 * scale * ecc * zg + 1e-20:
+                            ok = False
+                    if ok:
                         converged = True
                         break
                 if not converged:
                     fails += 1
-                # forces at the converged s: the last evaluation was at s + δ with |δ| <= 1e-13 |s|
-                # and M is piecewise linear, so its linear update is exact to rounding
+                # loads at the converged z: the last evaluation was at z + δ with |δ| <= 1e-13
+                # |z| and the loads are piecewise linear, so their linear update is exact to
+                # rounding
                 for k in range(nd):
+                    Mtot[k] = Md[k] - damp * (dMs[k] * gv[k] + dMu[k] * gv[nd + k])
+                    Mtot[nd + k] = Md[nd + k] - damp * (dMu[k] * gv[k] + dPu[k] * gv[nd + k])
+                for k in range(nz):
                     sd[k] = 2.0 / h * (s[k] - s_old[r, k]) - sd_old[r, k]
-                    Mtot[k] = Md[k] - dMd[k] * damp * gv[k]
                     sddn = (4.0 / (h * h) * (s[k] - s_old[r, k]) - 4.0 / h * sd_old[r, k]
                             - sdd_old[r, k])
-                    Mk[r, k] = Mtot[k] - cdm[r, k] * sddn      # the pins' moment
+                    Mk[r, k] = Mtot[k] - cdm[r, k] * sddn      # the pins' moment / radial load
                     sdd_old[r, k] = sddn
+                for k in range(nd):
                     cdm[r, k] = _disc_mass(ktl[k], tab_inv_dk, tab_c)
                 it_max = max(it_max, it)
                 it_sum += it
@@ -647,7 +749,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                     qn[i] = y[i]
                 for i in range(n):
                     acc = 0.0
-                    for k in range(nd):
+                    for k in range(nz):
                         acc += Wu[i, k] * Mtot[k]
                     qn[i] -= acc
                 for i in range(n):
@@ -655,9 +757,10 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                     v[r, i] += 0.5 * h * (a[r, i] + an)
                     a[r, i] = an
                     q[r, i] = qn[i]
-                for k in range(nd):
+                for k in range(nz):
                     s_old[r, k] = s[k]
                     sd_old[r, k] = sd[k]
+                for k in range(nd):
                     if cnt[r, k] == 0:
                         liftoff[r, k] += 1.0
                     pins_sum[r, k] += cnt[r, k]
@@ -712,12 +815,15 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                     Pyk[k] = 0.0
                     sk = s_old[r, k]
                     sdk = sd_old[r, k]
+                    uk = s_old[r, nd + k]
+                    udk = sd_old[r, nd + k]
                     px_ = 0.0
                     py_ = 0.0
                     for i in range(zp):
                         li = l[k, i]
-                        d = li * sk - hp[k, i]
-                        f = kn * d + cn * li * sdk * min(1.0, d / ramp)
+                        mi = mr[k, i]
+                        d = li * sk + mi * uk - hp[k, i]
+                        f = kn * d + cn * (li * sdk + mi * udk) * min(1.0, d / ramp)
                         f = f if (d > 0.0) & (f > 0.0) else 0.0
                         fpin[i] = f
                         px_ += f * nx[k, i]
@@ -766,10 +872,12 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                                 dvr += rot_vec[k, i] * v[r, i]
                             fo = orb_k[j] * (dq + eps_orb[j, k]) + orb_c[j, k] * dv
                             fr = rot_k[j] * (dqr + eps_rot[j, k]) + rot_c[j] * dvr
-                            # −f_orb ô_k + f_rot ŝ_j + (P_k·ê_k / N) ê_k
-                            prad = (Pxk[k] * cb[k] + Pyk[k] * sb[k]) / nc
-                            Rx += -fo * sb[k] + fr * (-sps[j]) + prad * cb[k]
-                            Ry += fo * cb[k] + fr * cps[j] + prad * sb[k]
+                            # the radial element: the disc pushes the eccentric along ê_k
+                            fu = (rad_k[j] * (q[r, irad[k]] + eps_rad[j, k])
+                                  + rad_c[j, k] * v[r, irad[k]])
+                            # −f_orb ô_k + f_rot ŝ_j + f_rad ê_k
+                            Rx += -fo * sb[k] + fr * (-sps[j]) + fu * cb[k]
+                            Ry += fo * cb[k] + fr * cps[j] + fu * sb[k]
                         out_crank[r, j, 0, o] = Rx
                         out_crank[r, j, 1, o] = Ry
             if out_sun.shape[0] > 0:

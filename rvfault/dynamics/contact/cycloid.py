@@ -121,7 +121,14 @@ class CycloidStageDesign:
     eccentric_bearing_stiffness : tuple of float
         Radial stiffness of the eccentric (arm) bearings of crank j [N/m], one per crank.
     support_bearing_stiffness : tuple of float
-        Radial stiffness of the support bearings of crank j in the carrier [N/m].
+        Radial stiffness of crank j's support in the carrier [N/m]: its support bearings (and,
+        where a preset says so, the crank's bending), in series with the eccentric bearing in
+        both the crank's disc-to-carrier element and the disc's radial elements.
+    carrier_stiffness : tuple of float or None
+        Stiffness of the torque path from crank j's supports to the output [N/m] at the crank
+        circle (carrier pillars and plates, and what a preset could not attribute), in series in
+        the disc-to-carrier element only: the discs' radial location does not pass through it.
+        None (default): a rigid carrier.
     E, nu : float
         Young's modulus [Pa] and Poisson's ratio [-] of pins and discs.
     period_correction : float
@@ -145,6 +152,7 @@ class CycloidStageDesign:
     E: float = 2.06e11
     nu: float = 0.3
     period_correction: float = 0.3
+    carrier_stiffness: tuple | None = None
 
     def __post_init__(self):
         for name in ("pin_stiffness", "hertz_stiffness", "support_stiffness", "damping_ramp",
@@ -166,6 +174,14 @@ class CycloidStageDesign:
                 raise ParameterError(f"cycloid_stage.{name}",
                                      f"needs a tuple of positive stiffnesses [N/m], got {v!r}",
                                      "give one value per crank, e.g. (5.73e8,) * 3")
+        if self.carrier_stiffness is not None:
+            v = self.carrier_stiffness
+            if (not isinstance(v, tuple) or len(v) != len(self.eccentric_bearing_stiffness)
+                    or not all(isinstance(x, (int, float)) and math.isfinite(x) and x > 0
+                               for x in v)):
+                raise ParameterError("cycloid_stage.carrier_stiffness",
+                                     f"needs one positive stiffness [N/m] per crank, got {v!r}",
+                                     "give one value per crank, or None for a rigid carrier")
         if len(self.eccentric_bearing_stiffness) != len(self.support_bearing_stiffness):
             raise ParameterError("cycloid_stage.support_bearing_stiffness",
                                  "needs as many values as eccentric_bearing_stiffness",
@@ -182,6 +198,18 @@ class CycloidStageDesign:
     @property
     def n_cranks(self) -> int:
         return len(self.eccentric_bearing_stiffness)
+
+    def radial_path_stiffness(self) -> tuple:
+        """Crank j's radial path under a disc: eccentric bearing in series with the support
+        [N/m]."""
+        return tuple(1.0 / (1.0 / ke + 1.0 / kb) for ke, kb in
+                     zip(self.eccentric_bearing_stiffness, self.support_bearing_stiffness))
+
+    def rotation_path_stiffness(self) -> tuple:
+        """Crank j's disc-to-carrier path: the radial path in series with the carrier [N/m]."""
+        car = self.carrier_stiffness or (math.inf,) * self.n_cranks
+        return tuple(1.0 / (1.0 / kr + 1.0 / kc) for kr, kc in
+                     zip(self.radial_path_stiffness(), car))
 
     def replace(self, **changes) -> "CycloidStageDesign":
         """Copy with fields replaced."""

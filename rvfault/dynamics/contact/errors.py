@@ -144,8 +144,10 @@ def element_errors(system, err: ErrorArrays, input_angle, load=None) -> dict:
     -------
     dict
         ``mesh`` (R, N, T) [m], ``orbit`` (R, N, n_d, T) [m], ``rotation`` (R, N, n_d, T) [m],
-        ``translation`` (R, n_d, T) complex [m] (housing frame; profile translation of disc k
-        used in the pin gaps), ``eccentric_displacement`` (R, N, n_d, T) complex [m].
+        ``radial`` (R, N, n_d, T) [m] (ε_rad = −D·ê of the radial elements),
+        ``translation`` (R, n_d, T) complex [m] (housing frame; the offset of disc k's profile
+        from its centre, its runout, used in the pin gaps), ``eccentric_displacement``
+        (R, N, n_d, T) complex [m].
     """
     g = system.geometry
     a = rigid_angles(g, np.atleast_1d(input_angle))
@@ -165,16 +167,16 @@ def element_errors(system, err: ErrorArrays, input_angle, load=None) -> dict:
     D = ecc + carrier_part[:, :, None, :]                                   # (R, N, nd, T)
     orbit = _dot(D, o_hat[None, None])
     rotation = -_dot(D, s_hat[None, :, None])
-    radial = _dot(D, e_hat[None, None]).mean(axis=1)                        # (R, nd, T)
-    disc_run = _c(err.disc)[..., None] * np.exp(1j * th_h)[None, None]      # (R, nd, T)
-    translation = radial * e_hat[None] + disc_run
+    radial = -_dot(D, e_hat[None, None])                                    # (R, N, nd, T)
+    # the disc's profile is offset from its own centre by its runout (it turns with the disc)
+    translation = _c(err.disc)[..., None] * np.exp(1j * th_h)[None, None]   # (R, nd, T)
     alpha = g.pressure_angle
     l_hat = math.cos(alpha) * s_hat + math.sin(alpha) * crank_pos          # (N, T)
     sun = _c(err.sun)[:, None] * np.exp(1j * a.input)[None]                # (R, T)
     planet = np.conj(_c(err.planet))[..., None] * b0                        # (R, N, T)
     mesh = _dot(sun[:, None] - carrier_part - planet, l_hat[None])
-    return {"mesh": mesh, "orbit": orbit, "rotation": rotation, "translation": translation,
-            "eccentric_displacement": D, "angles": a}
+    return {"mesh": mesh, "orbit": orbit, "rotation": rotation, "radial": radial,
+            "translation": translation, "eccentric_displacement": D, "angles": a}
 
 
 def _bearing_defects(g, err, theta_in, crank_pos, hole, main, load):

@@ -1,7 +1,9 @@
 """The reducer model with a pin-resolved, one-sided cycloid contact and one load path per crank.
 
-Same 16 coordinates as :mod:`rvfault.dynamics.assembly.matrices` (deviations from the rigid motion). The
-equations are
+The 16 coordinates of :mod:`rvfault.dynamics.assembly.matrices` (deviations from the rigid
+motion) and, per disc k, its radial translation ``disc{k}_radial`` u_k [m] along its eccentric
+direction ê_k (the disc floats on its eccentric bearings and finds its own place among the pins;
+its tangential translation along ô_k is ``e ψ_k``, the revolution coordinate). The equations are
 
     J q'' + C_L q' + K_L(τ) q + Σ_k b_k M_k(b_k·q, b_k·q', angles) = i T_in·(load) + F_ε(angles),
 
@@ -10,7 +12,14 @@ equations are
   bearing in series with the crank's support bearing, ``δ = a(θ_dk − θ_H) + ε_rot,jk``), the
   eccentric bearings per crank and disc (``δ = e(φ_jk − ψ_k) + ε_orb,jk``) and the sun-planet
   meshes (``δ_j = a_j·q + ε_mesh,j``, stiffness ``k_j(τ)`` a function of the mesh phase τ);
-* ``M_k``: the pins' moment on disc k, ``Σ_i F_ki l_ki`` (:mod:`rvfault.dynamics.contact.cycloid`);
+* the radial elements: the eccentric bearing of crank j under disc k in series with the crank's
+  support, radially, ``δ = u_k + ε_rad,jk`` [m] (the needle rollers and the crank support are
+  isotropic in the plane; the carrier's torque path, in series in the disc-to-carrier element,
+  does not locate the disc radially);
+* ``M_k``, ``P_k``: the pins' moment on disc k, ``Σ_i F_ki l_ki``, and their radial force along
+  ê_k, ``Σ_i F_ki m_ki`` (:mod:`rvfault.dynamics.contact.cycloid`); the pair approach is
+  ``δ_ki = l_ki s_k + m_ki u_k − h_ki`` with ``m_ki = −ê_k·n̂_ki`` (n̂: the pair normal, from the
+  pin towards the disc centre);
 * ``F_ε = −Σ k ε a``: the crank, carrier, bearing, sun and planet errors on their elements.
 
 Errors on the crank load paths (``D_jk``: displacement of eccentric k of crank j, housing frame)
@@ -22,16 +31,20 @@ y axis is the eccentric's direction of motion ``ô = −i ê``). On the crank's 
   disc): a constant for eccentric runout (a phase error of that crank: unequal load sharing),
   a line at the crank frequency for a carrier-hole error;
 * crank-to-carrier element: ``ε_rot,jk = −D_jk·ŝ_j`` (ŝ_j: tangent of the crank circle at crank j);
-* disc k's profile translates by the radial part of the mean ``mean_j(D_jk·ê_k) ê_k``
-  (the torsional model has no radial coordinate: radially the disc follows its eccentrics);
+* radial element: ``ε_rad,jk = −D_jk·ê_k`` (an eccentric displaced outward pulls the disc
+  outward through its bearing: the disc settles where its bearings and the pins balance, not
+  on the eccentrics' mean; a disc runout offsets its profile from its own centre);
 * sun-planet mesh j, along its line of action ``l̂_j = cos α ŝ_j + sin α r̂_j`` (the sun's force
   on planet j): ``ε_mesh,j = D_s·l̂_j − (D_hole,j + D_main + D_planet,j)·l̂_j`` with the sun
   runout turning with Θ_in and the planet runout with the crank.
 
-A static solver (:func:`rvfault.dynamics.contact.statics.static_state`) solves the same equations
-without the inertia and
-damping terms, by Newton's method on the two disc coordinates s_k: the rest is linear and is
-eliminated exactly.
+A static solver (:func:`rvfault.dynamics.contact.statics.static_state`) solves the same
+equations without the inertia and damping terms, by Newton's method on the contact coordinates
+(s_k, u_k) of each disc: the rest is linear and is eliminated exactly.
+
+Neglected: the disc's centrifugal and Coriolis terms in the frame that turns with ê_k
+(``m Ω_c² u`` against the radial stiffness: rv81 at 3000 rpm input, Ω_c = 157 rad/s, m = 0.9 kg,
+2.2e4 N/m against 1.4e8 N/m, 2e-4), and the translational inertia of cranks and carrier.
 
 Examples
 --------
@@ -56,8 +69,8 @@ from .errors import ErrorArrays, _dot, element_errors, pack_errors  # pack_error
 from ..assembly.matrices import SystemMatrices, system_matrices
 from ..parts.parameters import ReducerDesign, paper_operating_point, reducer_example
 
-__all__ = ["ContactSystem", "contact_system", "pin_terms", "disc_moments", "error_force",
-           "rigid_body_mode"]
+__all__ = ["ContactSystem", "contact_system", "pin_terms", "radial_arms", "pin_loads",
+           "state_pin_loads", "disc_moments", "error_force", "rigid_body_mode"]
 
 
 def _damping(ratio, k, a, J):
@@ -95,6 +108,16 @@ class ContactSystem:
         Eccentric bearing in series with the support bearing of crank j [N/m].
     rotation_damping : ndarray (N,)
         [N·s/m], the damping of the N parallel elements shared in proportion to stiffness.
+    radial_vectors : ndarray (n_d, n)
+        r_k, the unit vector of disc k's radial coordinate u_k [m/m].
+    radial_stiffness : ndarray (N,)
+        Radial stiffness of crank j's path under a disc: eccentric bearing in series with the
+        crank's support (:meth:`CycloidStageDesign.radial_path_stiffness`) [N/m].
+    radial_damping : ndarray (N, n_d)
+        [N·s/m].
+    contact_vectors : ndarray (2 n_d, n)
+        The pins' generalised directions: b_k (rows 0..n_d−1) and r_k (rows n_d..2 n_d−1); the
+        pins act on q through ``Σ_k b_k M_k + r_k P_k``.
     load_vector, motor_vector : ndarray (n,)
     motor_stiffness, motor_damping : float
     """
@@ -117,6 +140,10 @@ class ContactSystem:
     rotation_vectors: np.ndarray
     rotation_stiffness: np.ndarray
     rotation_damping: np.ndarray
+    radial_vectors: np.ndarray
+    radial_stiffness: np.ndarray
+    radial_damping: np.ndarray
+    contact_vectors: np.ndarray
     load_vector: np.ndarray
     motor_vector: np.ndarray
     motor_stiffness: float
@@ -128,14 +155,18 @@ class ContactSystem:
 
     @property
     def dof_names(self) -> tuple:
-        return self.linear.dof_names
+        return self.linear.dof_names + tuple(f"disc{k + 1}_radial"
+                                             for k in range(self.geometry.n_discs))
 
     @property
     def n_dof(self) -> int:
         return len(self.J)
 
     def index(self, name: str) -> int:
-        return self.linear.index(name)
+        names = self.dof_names
+        if name not in names:
+            raise KeyError(f"no coordinate {name!r}; the coordinates are {', '.join(names)}")
+        return names.index(name)
 
     def mesh_stiffness(self, mesh_phase) -> np.ndarray:
         """k_j(τ) [N/m] of every mesh at planet 0's mesh phase τ [cycles], shape (N, *τ.shape)."""
@@ -154,8 +185,8 @@ def contact_system(design: ReducerDesign | None = None,
     Examples
     --------
     >>> s = contact_system()
-    >>> s.n_dof, s.orbit_vectors.shape, round(float(np.linalg.norm(s.linear.K_mean - s.K_lin)) > 0)
-    (16, (3, 2, 16), 1)
+    >>> s.n_dof, s.orbit_vectors.shape, s.dof_names[-1], s.contact_vectors.shape
+    (18, (3, 2, 18), 'disc2_radial', (4, 18))
     """
     design = reducer_example() if design is None else design
     stage = cycloid_stage_example(design) if stage is None else stage
@@ -168,14 +199,20 @@ def contact_system(design: ReducerDesign | None = None,
 def _contact_system(design, stage):
     g, S, D = design.geometry, design.stiffness, design.damping
     m = system_matrices(design, paper_operating_point())
-    J = m.J
-    K = m.K_mean.copy()
-    C = m.C.copy()
-    n = len(J)
     nc, nd = g.n_cranks, g.n_discs
+    n16 = len(m.J)
+    n = n16 + nd                                   # + the discs' radial translations [m]
+    pad = lambda v: np.concatenate([v, np.zeros(v.shape[:-1] + (nd,))], axis=-1)  # noqa: E731
+    # the radial coordinate's mass is the disc's: J_revolution = m e²
+    J = np.concatenate([m.J, np.full(nd, design.inertias.disc_revolution / g.eccentricity ** 2)])
+    K = np.zeros((n, n))
+    K[:n16, :n16] = m.K_mean
+    C = np.zeros((n, n))
+    C[:n16, :n16] = m.C
     idx = {name: i for i, name in enumerate(m.dof_names)}
+    cyc = pad(m.cycloid_vectors)
     # remove the paper's cycloid springs
-    for b in m.cycloid_vectors:
+    for b in cyc:
         K -= m.cycloid_stiffness * np.outer(b, b)
         C -= m.cycloid_damping * np.outer(b, b)
     # remove the paper's eccentric-bearing and lumped disc-to-carrier elements, add per crank
@@ -195,8 +232,8 @@ def _contact_system(design, stage):
             K += k_e * np.outer(a, a)
             C += c_orb[j, k] * np.outer(a, a)
     k_lumped = nc / (1.0 / S.arm_bearing + 1.0 / S.carrier_bearing)
-    k_rot = np.array([1.0 / (1.0 / ke + 1.0 / kb) for ke, kb in
-                      zip(stage.eccentric_bearing_stiffness, stage.support_bearing_stiffness)])
+    k_rot = np.array(stage.rotation_path_stiffness())
+    k_rad = np.array(stage.radial_path_stiffness())
     rot = np.zeros((nd, n))
     for k in range(nd):
         a = np.zeros(n)
@@ -210,17 +247,31 @@ def _contact_system(design, stage):
         K += k_rot.sum() * np.outer(a, a)
         C += c_total * np.outer(a, a)
     c_rot = c_total * k_rot / k_rot.sum()
-    for arr in (J, K, C, orbit, rot):
+    # radial elements: crank j's eccentric bearing in series with its support, under disc k
+    radial = np.zeros((nd, n))
+    c_rad = np.zeros((nc, nd))
+    for k in range(nd):
+        radial[k, n16 + k] = 1.0
+        # as for the rotation elements: the damping of the N in parallel, shared by stiffness
+        c_rad[:, k] = _damping(D.shaft, float(k_rad.sum()), radial[k], J) * k_rad / k_rad.sum()
+        K += k_rad.sum() * np.outer(radial[k], radial[k])
+        C += c_rad[:, k].sum() * np.outer(radial[k], radial[k])
+    contact = np.vstack([cyc, radial])
+    mesh_vectors, load_vector, motor_vector = (pad(v) for v in (m.mesh_vectors, m.load_vector,
+                                                               m.motor_vector))
+    for arr in (J, K, C, orbit, rot, radial, contact, cyc, mesh_vectors, load_vector,
+                motor_vector):
         arr.setflags(write=False)
     return ContactSystem(
         design=design, stage=stage, linear=m, J=J, K_lin=K, C_lin=C,
-        mesh_vectors=m.mesh_vectors, mesh_mean=m.mesh_mean, mesh_damping=m.mesh_damping,
+        mesh_vectors=mesh_vectors, mesh_mean=m.mesh_mean, mesh_damping=m.mesh_damping,
         mesh_harmonics=m.mesh_harmonics, mesh_phases=m.mesh_phases,
-        disc_vectors=m.cycloid_vectors, orbit_vectors=orbit,
+        disc_vectors=cyc, orbit_vectors=orbit,
         orbit_stiffness=np.array(stage.eccentric_bearing_stiffness, dtype=float),
         orbit_damping=c_orb, rotation_vectors=rot, rotation_stiffness=k_rot,
-        rotation_damping=c_rot, load_vector=m.load_vector,
-        motor_vector=m.motor_vector, motor_stiffness=m.motor_stiffness,
+        rotation_damping=c_rot, radial_vectors=radial, radial_stiffness=k_rad,
+        radial_damping=c_rad, contact_vectors=contact, load_vector=load_vector,
+        motor_vector=motor_vector, motor_stiffness=m.motor_stiffness,
         motor_damping=m.motor_damping)
 
 
@@ -302,8 +353,95 @@ def pin_terms(system: ContactSystem, err: ErrorArrays, input_angle, elem=None) -
     return l, gap[None] - eps, normal
 
 
+def radial_arms(angles, normal) -> np.ndarray:
+    """m = −ê_k·n̂: the approach of each pair per metre of disc k's radial translation [m/m].
+
+    ``angles``: the rigid angles of :func:`~rvfault.dynamics.contact.cycloid.rigid_angles`
+    (``eccentric`` (n_d, T)); ``normal``: (n_d, T, z_p) complex, from :func:`pin_terms`.
+    """
+    return -_dot(np.exp(1j * angles.eccentric)[..., None], normal)
+
+
+def pin_loads(system: ContactSystem, z, z_dot, l, m, h):
+    """Pair forces and the pins' generalised loads on the contact coordinates z = (s, u).
+
+    Parameters
+    ----------
+    z, z_dot : array (..., 2 n_d)
+        ``(s_1..s_nd, u_1..u_nd)``: disc deformations ``b_k·q`` [rad] and radial translations
+        ``r_k·q`` [m], and their rates.
+    l, m, h : arrays broadcastable to (..., n_d, z_p)
+        Arms [m], radial arms [-] and offsets [m]: ``δ = l s + m u − h``.
+
+    Returns
+    -------
+    forces (..., n_d, z_p) [N]; loads (..., 2 n_d): moments ``Σ F l`` [N·m] then radial forces
+    ``Σ F m`` [N]; tangent (..., 2 n_d, 2 n_d): the stiffness ``∂loads/∂z`` of the pairs in
+    contact (block-diagonal per disc).
+
+    Examples
+    --------
+    >>> s = contact_system()
+    >>> err = pack_errors(None, s.geometry)
+    >>> l, h, n = pin_terms(s, err, np.array([0.0]))
+    >>> from rvfault.dynamics.contact.errors import element_errors
+    >>> m = radial_arms(element_errors(s, err, np.array([0.0]))["angles"], n)
+    >>> f, G, Kt = pin_loads(s, np.array([1e-4, 5e-5, 0, 0]), np.zeros(4), l[:, 0], m[:, 0],
+    ...                      h[0, :, 0])
+    >>> bool(G[0] > 0 and G[1] == 0 and Kt[0, 0] > 0 and Kt[0, 2] != 0)
+    True
+    """
+    st = system.stage
+    z = np.asarray(z, dtype=float)
+    z_dot = np.asarray(z_dot, dtype=float)
+    nd = z.shape[-1] // 2
+    s, u = z[..., :nd, None], z[..., nd:, None]
+    delta = l * s + m * u - h
+    rate = l * z_dot[..., :nd, None] + m * z_dot[..., nd:, None]
+    f = pin_contact_forces(delta, rate, st)
+    loads = np.concatenate([np.sum(f * l, axis=-1), np.sum(f * m, axis=-1)], axis=-1)
+    on = np.where(f > 0, st.pin_stiffness, 0.0)
+    kll, klm, kmm = (np.sum(on * a * b, axis=-1) for a, b in ((l, l), (l, m), (m, m)))
+    tangent = np.zeros(loads.shape + (2 * nd,))
+    k = np.arange(nd)
+    tangent[..., k, k] = kll
+    tangent[..., k, nd + k] = klm
+    tangent[..., nd + k, k] = klm
+    tangent[..., nd + k, nd + k] = kmm
+    return f, loads, tangent
+
+
+def state_pin_loads(system: ContactSystem, err: ErrorArrays, input_angle, q, v):
+    """Pair forces and pin loads of one run from its states, with the numpy contact functions.
+
+    Parameters
+    ----------
+    err : ErrorArrays
+        One unit.
+    input_angle : array (T,)
+        Θ_in [rad] at the samples.
+    q, v : arrays (n, T)
+        Coordinates and rates.
+
+    Returns
+    -------
+    forces (T, n_d, z_p) [N], loads (T, 2 n_d): moments [N·m] then radial forces [N], and the
+    pair normals (n_d, T, z_p) complex.
+    """
+    elem = element_errors(system, err, np.asarray(input_angle, dtype=float))
+    l, h, normal = pin_terms(system, err, None, elem)
+    m = radial_arms(elem["angles"], normal)
+    Cv = system.contact_vectors
+    z = (Cv @ np.asarray(q)).T
+    zd = (Cv @ np.asarray(v)).T
+    f, G, _ = pin_loads(system, z, zd, np.moveaxis(l, 0, 1), np.moveaxis(m, 0, 1),
+                        np.moveaxis(h[0], 0, 1))
+    return f, G, normal
+
+
 def disc_moments(system: ContactSystem, s, s_dot, l, h):
-    """Pair forces, moments and tangent stiffness of each disc.
+    """Pair forces, moments and tangent stiffness of each disc, the discs held radially (u = 0;
+    :func:`pin_loads` is the general law).
 
     Parameters
     ----------
@@ -333,12 +471,14 @@ def disc_moments(system: ContactSystem, s, s_dot, l, h):
 
 
 def error_force(system: ContactSystem, elem: dict, k_mesh) -> np.ndarray:
-    """Generalised force of the element errors −Σ k ε a [N·m], shape (R, n, T)."""
+    """Generalised force of the element errors −Σ k ε a [N·m, N], shape (R, n, T)."""
     F = -np.einsum("jt,rjt,ja->rat", k_mesh, elem["mesh"], system.mesh_vectors)
     F -= np.einsum("j,rjkt,jka->rat", system.orbit_stiffness, elem["orbit"],
                    system.orbit_vectors)
     F -= np.einsum("j,rjkt,ka->rat", system.rotation_stiffness, elem["rotation"],
                    system.rotation_vectors)
+    F -= np.einsum("j,rjkt,ka->rat", system.radial_stiffness, elem["radial"],
+                   system.radial_vectors)
     return F
 
 

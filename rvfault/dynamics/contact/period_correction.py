@@ -20,11 +20,32 @@ __all__ = ["PERIOD_CORRECTION_MAX", "corrected_mass", "disc_mass_table"]
 #: Modes with ω h/2 below this get the period correction (:func:`corrected_mass`).
 PERIOD_CORRECTION_MAX = 0.3
 
+#: Radial modes (their kinetic energy at least this share on the discs' radial coordinates)
+#: are corrected up to :data:`RADIAL_CORRECTION_MAX` of ω h/2, beyond ``x_max``: the pins hold
+#: little of the radial stiffness (the paper reducer: 9 %, the bearings the rest), so these
+#: modes keep their frequency over a run, unlike the mesh-sensitive planet modes that
+#: ``x_max`` keeps out.
+RADIAL_MODE_SHARE = 0.8
+RADIAL_CORRECTION_MAX = 0.75
+
+
 @functools.lru_cache(maxsize=64)
 def _nominal_stage(system: ContactSystem, input_torque: float | None = None) -> float:
     from .statics import stage_stiffness
 
     return stage_stiffness(system, input_torque, n_angles=4)
+
+
+@functools.lru_cache(maxsize=64)
+def _nominal_radial(system: ContactSystem, input_torque: float | None = None) -> float:
+    """The pins' mean tangent stiffness along a disc's radial coordinate, Σ_active k_n m² [N/m],
+    at T_in (default the paper's rated), over one cycloid-mesh period."""
+    from ..parts.parameters import paper_operating_point
+    from .statics import _angles_over_mesh_period, static_sweep
+
+    T = paper_operating_point().input_torque if input_torque is None else input_torque
+    sw = static_sweep(system, [T], _angles_over_mesh_period(system, 4))
+    return float(sw["radial_stiffness"].mean())
 
 
 def corrected_mass(system: ContactSystem, h: float, x_max: float = PERIOD_CORRECTION_MAX,
@@ -46,17 +67,23 @@ def corrected_mass(system: ContactSystem, h: float, x_max: float = PERIOD_CORREC
     (measured: 0.98 % with 0.6 instead of 0.26 % with 0.3, settled start). For a stiffer stage
     (the rv81 preset: disc modes at 6.5-7 kHz) 0.57 is better (``benchmarks/
     period_correction.py``), and its disc modes away from the nominal pin stiffness are kept
-    right by :func:`disc_mass_table`.
+    right by :func:`disc_mass_table`. Radial modes of the discs (their kinetic energy mostly
+    on the radial coordinates, :data:`RADIAL_MODE_SHARE`) are corrected up to
+    :data:`RADIAL_CORRECTION_MAX`, the pins' nominal radial stiffness included.
     """
     import scipy.linalg
 
     J = system.J
     B = system.disc_vectors
-    K = system.K_lin + _nominal_stage(system, input_torque) * B.T @ B
+    R = system.radial_vectors
+    K = (system.K_lin + _nominal_stage(system, input_torque) * B.T @ B
+         + _nominal_radial(system, input_torque) * R.T @ R)
     w2, phi = scipy.linalg.eigh(K, np.diag(J))           # phiᵀ M phi = I
     x = 0.5 * h * np.sqrt(np.maximum(w2, 0.0))
+    radial = (J[:, None] * (R.T @ R) @ phi * phi).sum(axis=0) >= RADIAL_MODE_SHARE
+    limit = np.where(radial, max(x_max, RADIAL_CORRECTION_MAX), x_max)
     with np.errstate(divide="ignore", invalid="ignore"):
-        mu = np.where((x > 1e-8) & (x < x_max), (x / np.tan(x)) ** 2, 1.0)
+        mu = np.where((x > 1e-8) & (x < limit), (x / np.tan(x)) ** 2, 1.0)
     Mphi = J[:, None] * phi
     return (Mphi * mu) @ Mphi.T
 

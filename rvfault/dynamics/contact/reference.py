@@ -7,7 +7,7 @@ import numpy as np
 
 from ...errors import SolverError
 from .errors import ErrorArrays, element_errors, run_mesh_stiffness
-from .model import ContactSystem, disc_moments, error_force, pin_terms, rigid_body_mode
+from .model import ContactSystem, error_force, pin_loads, pin_terms, radial_arms, rigid_body_mode
 from .solver import ContactResult, _batch, constant_speed, initial_states
 
 __all__ = ["simulate_contact_reference"]
@@ -80,7 +80,8 @@ def _outputs_from_states(system, T, err, input_angle, t, X, load_scale=None):
     R = X.shape[0]
     q, v = X[:, :n], X[:, n:]
     th = np.asarray(input_angle(t), dtype=float)
-    B = system.disc_vectors
+    Cv = system.contact_vectors
+    nd = system.geometry.n_discs
     mesh = np.empty((R, system.geometry.n_cranks, len(t)))
     mom = np.empty((R, system.geometry.n_discs, len(t)))
     pins = np.empty((R, system.geometry.n_discs, len(t)))
@@ -89,13 +90,15 @@ def _outputs_from_states(system, T, err, input_angle, t, X, load_scale=None):
         sc = np.ones_like(t) if load_scale is None else np.asarray(load_scale(t), dtype=float)
         elem = element_errors(system, e, th, load=(T[r] * sc)[None])
         k_mesh = run_mesh_stiffness(system, e, 0, elem["angles"].mesh_phase)
-        l, hh, _ = pin_terms(system, e, None, elem)
+        l, hh, normal = pin_terms(system, e, None, elem)
+        m = radial_arms(elem["angles"], normal)
         mesh[r] = (k_mesh * (system.mesh_vectors @ q[r] + elem["mesh"][0])
                    + system.mesh_damping * (system.mesh_vectors @ v[r]))
-        s = (B @ q[r]).T                                             # (T, nd)
-        sd = (B @ v[r]).T
-        f, M, _ = disc_moments(system, s, sd, np.moveaxis(l, 0, 1), np.moveaxis(hh[0], 0, 1))
-        mom[r] = M.T
+        z = (Cv @ q[r]).T                                            # (T, nz)
+        zd = (Cv @ v[r]).T
+        f, G, _ = pin_loads(system, z, zd, np.moveaxis(l, 0, 1), np.moveaxis(m, 0, 1),
+                            np.moveaxis(hh[0], 0, 1))
+        mom[r] = G[:, :nd].T
         pins[r] = np.count_nonzero(f > 0, axis=-1).T
     motor = (system.motor_stiffness * np.einsum("a,rat->rt", system.motor_vector, q)
              + system.motor_damping * np.einsum("a,rat->rt", system.motor_vector, v))[:, None]
@@ -113,10 +116,12 @@ def _reference_rhs(system: ContactSystem, T_in: float, err: ErrorArrays, angle_o
     """ẋ = f(t, x) of the contact model in numpy (the reference path) and its Jacobian."""
     n = system.n_dof
     J = system.J
-    B = system.disc_vectors
+    Cv = system.contact_vectors
     Ua = system.mesh_vectors
     load = T_in * system.load_vector
     inertia = -J * rigid_body_mode(system)
+
+    nd = system.geometry.n_discs
 
     def parts(t, x):
         th = np.array([float(angle_of_t(t))])
@@ -127,34 +132,43 @@ def _reference_rhs(system: ContactSystem, T_in: float, err: ErrorArrays, angle_o
         if acceleration is not None:
             F = F + float(acceleration(t)) * inertia
         F = F + error_force(system, elem, k_mesh[:, None])[0, :, 0]
-        l, h, _ = pin_terms(system, err, None, elem)
+        l, h, normal = pin_terms(system, err, None, elem)
+        m = radial_arms(elem["angles"], normal)[:, 0]
         q, v = x[:n], x[n:]
-        s, sd = B @ q, B @ v
-        f, M, Kt = disc_moments(system, s, sd, l[:, 0], h[0, :, 0])
+        z, zd = Cv @ q, Cv @ v
+        _, G, _ = pin_loads(system, z, zd, l[:, 0], m, h[0, :, 0])
         Kq = system.K_lin @ q + ((k_mesh - system.mesh_mean) * (Ua @ q)) @ Ua
-        return F, Kq, M, k_mesh, l[:, 0], h[0, :, 0], s, sd
+        return F, Kq, G, k_mesh, l[:, 0], m, h[0, :, 0], z, zd
 
     def rhs(t, x):
-        F, Kq, M, *_ = parts(t, x)
-        acc = (F - Kq - system.C_lin @ x[n:] - B.T @ M) / J
+        F, Kq, G, *_ = parts(t, x)
+        acc = (F - Kq - system.C_lin @ x[n:] - Cv.T @ G) / J
         return np.concatenate([x[n:], acc])
 
     def jac(t, x):
-        F, Kq, M, k_mesh, l, h, s, sd = parts(t, x)
+        F, Kq, G, k_mesh, l, m, h, z, zd = parts(t, x)
         st = system.stage
-        delta = l * s[:, None] - h
-        on = delta > 0
+        s, u = z[:nd, None], z[nd:, None]
+        rate = l * zd[:nd, None] + m * zd[nd:, None]
+        delta = l * s + m * u - h
         ramp = np.clip(delta / st.damping_ramp, 0, 1)
-        force = st.pin_stiffness * delta + st.pin_damping * l * sd[:, None] * ramp
-        act = on & (force > 0)
-        dkd = np.where(act, st.pin_stiffness * l * l
-                       + np.where(delta < st.damping_ramp,
-                                  st.pin_damping * l * sd[:, None] * l / st.damping_ramp, 0.0),
-                       0.0).sum(axis=1)
-        dcd = np.where(act, st.pin_damping * l * l * ramp, 0.0).sum(axis=1)
+        force = st.pin_stiffness * delta + st.pin_damping * rate * ramp
+        act = (delta > 0) & (force > 0)
+        # ∂f/∂δ (stiffness and the damping ramp's slope) and ∂f/∂δ̇ of each active pair
+        dfd = np.where(act, st.pin_stiffness + np.where(
+            delta < st.damping_ramp, st.pin_damping * rate / st.damping_ramp, 0.0), 0.0)
+        dfr = np.where(act, st.pin_damping * ramp, 0.0)
+        arms = (l, m)                                   # ∂δ/∂s, ∂δ/∂u
+        Kz = np.zeros((2 * nd, 2 * nd))
+        Cz = np.zeros((2 * nd, 2 * nd))
+        k = np.arange(nd)
+        for a in range(2):
+            for b in range(2):
+                Kz[a * nd + k, b * nd + k] = np.sum(dfd * arms[a] * arms[b], axis=1)
+                Cz[a * nd + k, b * nd + k] = np.sum(dfr * arms[a] * arms[b], axis=1)
         K = system.K_lin + np.einsum("j,ja,jb->ab", k_mesh - system.mesh_mean, Ua, Ua)
-        K = K + np.einsum("k,ka,kb->ab", dkd, B, B)
-        C = system.C_lin + np.einsum("k,ka,kb->ab", dcd, B, B)
+        K = K + Cv.T @ Kz @ Cv
+        C = system.C_lin + Cv.T @ Cz @ Cv
         Jm = np.zeros((2 * n, 2 * n))
         Jm[:n, n:] = np.eye(n)
         Jm[n:, :n] = -K / J[:, None]

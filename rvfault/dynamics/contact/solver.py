@@ -457,7 +457,7 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
     A0 = 4.0 / h ** 2 * Mm + 2.0 / h * system.C_lin + system.K_lin
     A0inv = np.linalg.inv(A0)
     Ua = np.ascontiguousarray(system.mesh_vectors)
-    B = np.ascontiguousarray(system.disc_vectors)
+    B = np.ascontiguousarray(system.contact_vectors)          # b_k, then r_k
     Za = A0inv @ Ua.T
     Zb = A0inv @ B.T
     want = {c: (c in groups) for c in CONTACT_CHANNELS}
@@ -498,7 +498,10 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
            np.ascontiguousarray(system.orbit_vectors), system.orbit_stiffness,
            np.ascontiguousarray(system.orbit_damping),
            np.ascontiguousarray(system.rotation_vectors), system.rotation_stiffness,
-           system.rotation_damping, np.ascontiguousarray(system.load_vector),
+           system.rotation_damping, system.radial_stiffness,
+           np.ascontiguousarray(system.radial_damping),
+           np.array([system.index(f"disc{k + 1}_radial") for k in range(nd)], dtype=np.int64),
+           system.index("carrier"), np.ascontiguousarray(system.load_vector),
            np.ascontiguousarray(system.motor_vector), system.motor_stiffness,
            system.motor_damping,
            float(g.ratio), g.n_pins, g.cycloid_teeth, g.sun_teeth, g.eccentricity,

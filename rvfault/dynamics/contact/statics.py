@@ -22,7 +22,8 @@ from ... import units
 from ...errors import ParameterError, SolverError
 from .errors import ErrorArrays, element_errors, pack_errors, run_mesh_stiffness
 from ..parts.parameters import paper_operating_point
-from .model import ContactSystem, contact_system, disc_moments, error_force, pin_terms  # noqa: F401 (examples)
+from .model import (ContactSystem, contact_system, error_force, pin_loads,  # noqa: F401
+                    pin_terms, radial_arms)
 
 __all__ = ["StaticState", "static_state", "static_sweep", "static_coordinates",
            "stage_stiffness", "stiffness_report", "pin_preload"]
@@ -39,10 +40,14 @@ class StaticState:
         Coordinates [rad].
     s : ndarray (n_d,)
         Disc deformations [rad].
+    radial : ndarray (n_d,)
+        Radial translation u_k of each disc along its eccentric direction [m].
     forces : ndarray (n_d, z_p)
         Pin forces [N] (>= 0).
     moment : ndarray (n_d,)
         Σ_i F_ki l_ki [N·m].
+    radial_force : ndarray (n_d,)
+        Σ_i F_ki m_ki, the pins' force on disc k along ê_k [N] (its bearings hold the opposite).
     stiffness : ndarray (n_d,)
         Tangent stage stiffness of each disc Σ_active k_n l² [N·m/rad].
     transmission_error : float
@@ -56,8 +61,10 @@ class StaticState:
 
     q: np.ndarray
     s: np.ndarray
+    radial: np.ndarray
     forces: np.ndarray
     moment: np.ndarray
+    radial_force: np.ndarray
     stiffness: np.ndarray
     transmission_error: float
     mesh_force: np.ndarray
@@ -65,35 +72,52 @@ class StaticState:
     iterations: int
 
 
-def _solve_static(system, T_in, k_mesh, F_err, l, h, max_iter=200):
-    """Newton on the disc coordinates; K_L is regularised by κ b bᵀ (removed again in M)."""
-    B = system.disc_vectors
-    nd = len(B)
-    kappa = system.linear.cycloid_stiffness
+def _regularisation(system):
+    """κ on the disc rows of the contact coordinates, 0 on the radial rows (their bearings hold
+    them): K_L + Cᵀ diag(κ) C is regular, and the Newton iteration subtracts κ z again."""
+    nd = system.geometry.n_discs
+    return np.concatenate([np.full(nd, system.linear.cycloid_stiffness), np.zeros(nd)])
+
+
+def _newton_jacobian(H, tangent, kap):
+    """I + H (K_t − diag κ), with the disc rows' K_t floored at 0.02 κ: out of contact the
+    tangent is zero and the mechanism is free (a quasi-Newton floor)."""
+    nz = kap.size
+    nd = nz // 2
+    Kt = tangent.copy()
+    k = np.arange(nd)
+    Kt[..., k, k] = np.maximum(Kt[..., k, k], 0.02 * kap[:nd])
+    return np.eye(nz) + H @ (Kt - np.diag(kap))
+
+
+def _solve_static(system, T_in, k_mesh, F_err, l, m, h, max_iter=200):
+    """Newton on the contact coordinates z = (s, u); K_L is regularised by κ b bᵀ on the disc
+    rows (removed again in the pins' loads)."""
+    Cv = system.contact_vectors
+    kap = _regularisation(system)
     K = system.K_lin + np.einsum("j,ja,jb->ab", k_mesh - system.mesh_mean,
                                  system.mesh_vectors, system.mesh_vectors)
-    KR = K + kappa * B.T @ B
+    KR = K + Cv.T @ (kap[:, None] * Cv)
     F = T_in * system.load_vector + F_err
-    y = np.linalg.solve(KR, np.column_stack([F, B.T]))
-    y0, W = y[:, 0], y[:, 1:]                                               # KR⁻¹F, KR⁻¹Bᵀ
-    H = B @ W
-    s0 = B @ y0
-    s = s0.copy()
+    y = np.linalg.solve(KR, np.column_stack([F, Cv.T]))
+    y0, W = y[:, 0], y[:, 1:]                                               # KR⁻¹F, KR⁻¹Cᵀ
+    H = Cv @ W
+    z0 = Cv @ y0
+    z = z0.copy()
+    zero = np.zeros_like(z)
     for it in range(1, max_iter + 1):
-        _, M, Kt = disc_moments(system, s, np.zeros(nd), l, h)
-        G = s - s0 + H @ (M - kappa * s)
-        # quasi-Newton floor: out of contact the tangent is zero and the mechanism is free
-        Jac = np.eye(nd) + H @ np.diag(np.maximum(Kt, 0.02 * kappa) - kappa)
-        ds = np.linalg.solve(Jac, -G)
-        s = s + ds
-        if np.max(np.abs(ds)) < 1e-15 + 1e-12 * np.max(np.abs(s)):
+        _, G, Kt = pin_loads(system, z, zero, l, m, h)
+        res = z - z0 + H @ (G - kap * z)
+        dz = np.linalg.solve(_newton_jacobian(H, Kt, kap), -res)
+        z = z + dz
+        if np.max(np.abs(dz)) < 1e-15 + 1e-12 * np.max(np.abs(z)):
             break
     else:
         raise SolverError("static_state", f"Newton did not converge in {max_iter} iterations",
                           "check the load (a disc without any pin in contact carries nothing)")
-    f, M, Kt = disc_moments(system, s, np.zeros(nd), l, h)
-    q = y0 - W @ (M - kappa * s)
-    return q, s, f, M, Kt, it
+    f, G, Kt = pin_loads(system, z, zero, l, m, h)
+    q = y0 - W @ (G - kap * z)
+    return q, z, f, G, Kt, it
 
 
 def static_coordinates(system: ContactSystem, input_torque, input_angles, errors,
@@ -130,37 +154,36 @@ def static_coordinates(system: ContactSystem, input_torque, input_angles, errors
                 out[idx] = static_coordinates(system, np.broadcast_to(T, (errors.n_runs,))[idx],
                                               th, sub, max_iter)
         return out
-    B = system.disc_vectors
-    nd = len(B)
-    kappa = system.linear.cycloid_stiffness
+    Cv = system.contact_vectors
+    kap = _regularisation(system)
     elem = element_errors(system, errors, th, load=T)
     k_mesh = run_mesh_stiffness(system, errors, 0, elem["angles"].mesh_phase)  # (N, A)
     F = T[:, None, None] * system.load_vector[None, :, None] + error_force(system, elem, k_mesh)
-    l, h, _ = pin_terms(system, errors, None, elem)
+    l, h, normal = pin_terms(system, errors, None, elem)
+    m = np.moveaxis(radial_arms(elem["angles"], normal), 0, 1)                # (A, nd, zp)
     l = np.moveaxis(l, 0, 1)                                                   # (A, nd, zp)
     h = np.moveaxis(h, 1, 2)                                                   # (R, A, nd, zp)
     K = system.K_lin[None] + np.einsum("ja,jt,jb->tab", system.mesh_vectors,
                                        k_mesh - system.mesh_mean, system.mesh_vectors)
-    KRinv = np.linalg.inv(K + kappa * B.T @ B)                                 # (A, n, n)
+    KRinv = np.linalg.inv(K + Cv.T @ (kap[:, None] * Cv))                      # (A, n, n)
     y0 = np.einsum("aij,rja->rai", KRinv, F)                                   # (R, A, n)
-    W = KRinv @ B.T                                                            # (A, n, nd)
-    H = B @ W                                                                  # (A, nd, nd)
-    s0 = y0 @ B.T                                                              # (R, A, nd)
-    s = s0.copy()
-    eye = np.eye(nd)
+    W = KRinv @ Cv.T                                                           # (A, n, nz)
+    H = Cv @ W                                                                 # (A, nz, nz)
+    z0 = y0 @ Cv.T                                                             # (R, A, nz)
+    z = z0.copy()
+    zero = np.zeros_like(z)
     for _ in range(max_iter):
-        _, M, Kt = disc_moments(system, s, np.zeros_like(s), l, h)
-        G = s - s0 + np.einsum("aij,raj->rai", H, M - kappa * s)
-        Jac = eye + H[None] * (np.maximum(Kt, 0.02 * kappa) - kappa)[..., None, :]
-        ds = np.linalg.solve(Jac, -G[..., None])[..., 0]
-        s = s + ds
-        if np.max(np.abs(ds)) < 1e-15 + 1e-12 * np.max(np.abs(s)):
+        _, G, Kt = pin_loads(system, z, zero, l, m, h)
+        res = z - z0 + np.einsum("aij,raj->rai", H, G - kap * z)
+        dz = np.linalg.solve(_newton_jacobian(H[None], Kt, kap), -res[..., None])[..., 0]
+        z = z + dz
+        if np.max(np.abs(dz)) < 1e-15 + 1e-12 * np.max(np.abs(z)):
             break
     else:
         raise SolverError("static_coordinates", f"Newton did not converge in {max_iter} "
                           "iterations", "check the loads (a disc needs a pin in contact)")
-    _, M, _ = disc_moments(system, s, np.zeros_like(s), l, h)
-    return y0 - np.einsum("aik,rak->rai", W, M - kappa * s)
+    _, G, _ = pin_loads(system, z, zero, l, m, h)
+    return y0 - np.einsum("aik,rak->rai", W, G - kap * z)
 
 
 def static_state(system: ContactSystem, input_torque: float, input_angle: float,
@@ -191,11 +214,14 @@ def static_state(system: ContactSystem, input_torque: float, input_angle: float,
                           load=np.array([float(input_torque)]))
     k_mesh = run_mesh_stiffness(system, err, 0, elem["angles"].mesh_phase)  # (N, 1)
     F_err = error_force(system, elem, k_mesh)[0, :, 0]
-    l, h, _ = pin_terms(system, err, None, elem)
-    q, s, f, M, Kt, it = _solve_static(system, float(input_torque), k_mesh[:, 0], F_err,
-                                       l[:, 0], h[0, :, 0])
+    l, h, normal = pin_terms(system, err, None, elem)
+    m = radial_arms(elem["angles"], normal)
+    q, z, f, G, Kt, it = _solve_static(system, float(input_torque), k_mesh[:, 0], F_err,
+                                       l[:, 0], m[:, 0], h[0, :, 0])
+    nd = system.geometry.n_discs
     mesh = k_mesh[:, 0] * (system.mesh_vectors @ q + elem["mesh"][0, :, 0])
-    return StaticState(q=q, s=s, forces=f, moment=M, stiffness=Kt,
+    return StaticState(q=q, s=z[:nd], radial=z[nd:], forces=f, moment=G[:nd],
+                       radial_force=G[nd:], stiffness=np.diagonal(Kt)[:nd].copy(),
                        transmission_error=float(q[system.index("carrier")]), mesh_force=mesh,
                        loaded_pins=np.count_nonzero(f > 0, axis=-1), iterations=it)
 
@@ -210,7 +236,9 @@ def static_sweep(system: ContactSystem, input_torques, input_angles, errors=None
     ``mesh_force`` (…, N) [N]; the pin loads per disc: ``pin_force_sum`` and ``pin_force_max``
     (…, n_d) [N], ``pin_resultant`` (…, n_d) [N] (magnitude of the pins' resultant on the
     disc), ``backflank_pins`` (…, n_d) (pins in contact whose arm opposes the load, l T_in < 0:
-    pressed by an interference, not by the torque).
+    pressed by an interference, not by the torque); ``radial`` (…, n_d) [m]: each disc's radial
+    translation u_k; ``radial_stiffness`` (…, n_d) [N/m]: the pins' tangent stiffness along
+    it, Σ_active k_n m².
 
     Examples
     --------
@@ -225,22 +253,26 @@ def static_sweep(system: ContactSystem, input_torques, input_angles, errors=None
     k_mesh = run_mesh_stiffness(system, err, 0, elem["angles"].mesh_phase)
     F_err = error_force(system, elem, k_mesh)[0]
     l, h, normal = pin_terms(system, err, None, elem)
+    m = radial_arms(elem["angles"], normal)
     nl, na, nd = len(torques), len(angles), system.geometry.n_discs
     out = {"transmission_error": np.empty((nl, na)), "moment": np.empty((nl, na, nd)),
            "stiffness": np.empty((nl, na, nd)), "loaded_pins": np.empty((nl, na, nd), int),
            "mesh_force": np.empty((nl, na, system.geometry.n_cranks)),
            "pin_force_sum": np.empty((nl, na, nd)), "pin_force_max": np.empty((nl, na, nd)),
-           "pin_resultant": np.empty((nl, na, nd)), "backflank_pins": np.empty((nl, na, nd), int)}
+           "pin_resultant": np.empty((nl, na, nd)), "backflank_pins": np.empty((nl, na, nd), int),
+           "radial": np.empty((nl, na, nd)), "radial_stiffness": np.empty((nl, na, nd))}
     ic = system.index("carrier")
     for i, T in enumerate(torques):
         if T == 0:
             raise ParameterError("input_torques", "contains 0", "use small non-zero loads")
         for j in range(na):
-            q, s, f, M, Kt, _ = _solve_static(system, float(T), k_mesh[:, j], F_err[:, j],
-                                              l[:, j], h[0, :, j])
+            q, z, f, G, Kt, _ = _solve_static(system, float(T), k_mesh[:, j], F_err[:, j],
+                                              l[:, j], m[:, j], h[0, :, j])
             out["transmission_error"][i, j] = q[ic]
-            out["moment"][i, j] = M
-            out["stiffness"][i, j] = Kt
+            out["moment"][i, j] = G[:nd]
+            out["stiffness"][i, j] = np.diagonal(Kt)[:nd]
+            out["radial"][i, j] = z[nd:]
+            out["radial_stiffness"][i, j] = np.diagonal(Kt)[nd:]
             out["loaded_pins"][i, j] = np.count_nonzero(f > 0, axis=-1)
             out["pin_force_sum"][i, j] = f.sum(axis=-1)
             out["pin_force_max"][i, j] = f.max(axis=-1)

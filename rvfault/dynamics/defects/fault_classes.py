@@ -240,9 +240,12 @@ def severity_mm(spec: FaultSpec) -> dict:
     return {s: spec.severity * typical[s] * 1e3 for s in spec.sources}
 
 
-def draw_equivalent_errors(rng: np.random.Generator, spec: FaultSpec = FaultSpec(), n_discs: int = 2,
-              tolerance: float = 1.0) -> ManufacturingErrors:
-    """Draw the manufacturing errors of one unit.
+def draw_equivalent_errors(rng: np.random.Generator, spec: FaultSpec = FaultSpec(),
+                           n_discs: int = 2, tolerance: float = 1.0) -> ManufacturingErrors:
+    """Draw the equivalent manufacturing errors of one unit for the paper's linear model.
+
+    (The contact model's part errors are drawn by
+    :func:`rvfault.dynamics.defects.tolerances.draw_part_errors`.)
 
     Parameters
     ----------
@@ -266,7 +269,14 @@ def draw_equivalent_errors(rng: np.random.Generator, spec: FaultSpec = FaultSpec
     disc) whatever the fault, so a faulty unit and a healthy one from the same generator share
     their healthy sources.
     """
-    if not (math.isfinite(tolerance) and 0 <= tolerance <= max_severity(["pin_hole"])):
+    if not isinstance(rng, np.random.Generator):
+        raise ParameterError("rng", f"expected a numpy.random.Generator, got {type(rng).__name__}",
+                             "pass numpy.random.default_rng(seed)")
+    if not isinstance(spec, FaultSpec):
+        raise ParameterError("spec", f"expected a FaultSpec, got {type(spec).__name__}",
+                             "pass rvfault.dynamics.defects.fault_classes.FaultSpec(...)")
+    if not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance)
+            and 0 <= tolerance <= max_severity(["pin_hole"])):
         raise ParameterError("tolerance", f"must lie in [0, {max_severity(['pin_hole']):.2f}], "
                              f"got {tolerance!r}", "give the healthy spread as a multiple of "
                              "the typical δ, e.g. 1.0")
