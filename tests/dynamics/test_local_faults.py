@@ -57,9 +57,8 @@ def test_missing_pin_never_loaded_its_neighbours_take_the_load():
 
 
 def test_missing_pin_kernel_against_reference():
-    # 10 ms from a settled state against LSODA rtol 1e-9 on the same equations: the dynamic
-    # parts within 1 % (the bound of the healthy-unit comparison, test_contact_solver)
-    # Below the datasets' 4.1 kHz cutoff within 1 %; full band the sun-planet force's small
+    # 10 ms from a settled state against LSODA rtol 1e-9 on the same equations. Below the
+    # datasets' 4.1 kHz cutoff within 1 % (the bound of the healthy-unit comparison); full band the sun-planet force's small
     # dynamic part is off by 4.4 % (measured, 10 ms; 0.3 % before the discs had radial
     # freedom): the missing pin lets the disc's radial modes (5.4 kHz) ring, and they drive
     # the 4.9-5.0 kHz shaft/planet modes that the period correction leaves out for this
