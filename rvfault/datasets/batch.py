@@ -299,8 +299,10 @@ def build_tables(settings: RecordSettings, specs, errors, rec) -> dict:
     for k in range(n_discs):
         for col, key in (("liftoff_disc", "liftoff_fraction"),
                          ("loaded_pins_min_disc", "loaded_pins_min"),
-                         ("loaded_pins_mean_disc", "loaded_pins_mean")):
-            values[f"{col}{k + 1}"] = (np.full(R, np.nan) if summ is None
+                         ("loaded_pins_mean_disc", "loaded_pins_mean"),
+                         ("pin_force_peak_disc", "pin_force_peak"),
+                         ("backflank_pins_disc", "backflank_pins_mean")):
+            values[f"{col}{k + 1}"] = (np.full(R, np.nan) if summ is None or key not in summ
                                        else np.asarray(summ[key], dtype=float)[:, k])
     sources = [s.name for s in ERROR_SOURCES]
     if settings.model == "contact":

@@ -36,7 +36,7 @@ __all__ = ["FORMAT", "SCHEMA_VERSION", "TABLES", "MANIFEST_FILE", "CARD_FILE", "
 #: Value of the manifest's ``format`` key.
 FORMAT = "rvfault-dataset"
 #: Version of this format (the manifest's ``schema_version``); history in datasets/README.md.
-SCHEMA_VERSION = "1.1"
+SCHEMA_VERSION = "1.2"
 #: The tables, one shard each per batch, in this order.
 TABLES = ("runs", "signals", "spectra")
 MANIFEST_FILE = "manifest.json"
@@ -115,6 +115,11 @@ _RUNS = (
            "k over the run (NaN for paper-linear)"),
     Column("loaded_pins_mean_disc{k}", "float64", "-", "contact: mean pins in contact on disc "
            "k over the run (NaN for paper-linear)"),
+    Column("pin_force_peak_disc{k}", "float64", "N", "contact: the largest pin force on disc k "
+           "over the run's output samples (NaN for paper-linear)"),
+    Column("backflank_pins_disc{k}", "float64", "-", "contact: mean back-flank pins in contact "
+           "on disc k (arm against the load: pressed by the unit's interference, not by the "
+           "torque; NaN for paper-linear)"),
     Column("delta_{source}_disc{k}_m", "float64", "m", "paper-linear: error amplitude δ of "
            "each of the 8 sources on disc k (NaN for contact: the unit's part errors are "
            "drawn again from its seed; inspection figures in the manifest)"),

@@ -298,12 +298,23 @@ def _record_contact(design, stage, ops, errors, setup, channels, duration, rngs,
                            liftoff_substeps=liftoff_substeps)
     kin = kinematics(design.geometry, omega)
     signals, info = measure(res, kin, design.geometry, setup, channels, t_start, n_samples, rngs)
-    summaries = {"liftoff_fraction": np.asarray(res.liftoff_fraction, dtype=float),
-                 "loaded_pins_min": np.asarray(res.loaded_pins_min, dtype=float),
-                 "loaded_pins_mean": np.asarray(res.loaded_pins_mean, dtype=float)}
+    summaries = contact_summaries(res)
     return Recording(signals=signals, fs=float(info["fs"]), t_start_s=float(info["t_start_s"]),
                      solver_fs=float(res.fs), rate_error=float(info["rate_error"]),
                      summaries=summaries)
+
+
+def contact_summaries(res) -> dict:
+    """Per-run, per-disc summaries of a contact result for the runs table: lift-off fraction,
+    loaded pins (fewest, mean), the largest pin force [N] and the mean back-flank pins in contact
+    (NaN where the result has none)."""
+    nan = np.full(np.shape(res.liftoff_fraction), np.nan)
+    pick = lambda a: nan if a is None else np.asarray(a, dtype=float)  # noqa: E731
+    return {"liftoff_fraction": pick(res.liftoff_fraction),
+            "loaded_pins_min": pick(res.loaded_pins_min),
+            "loaded_pins_mean": pick(res.loaded_pins_mean),
+            "pin_force_peak": pick(res.pin_force_peak),
+            "backflank_pins_mean": pick(res.backflank_pins_mean)}
 
 
 def profile_start_torque(design, motion) -> float:
@@ -350,9 +361,7 @@ def _record_profile(design, stage, ops, errors, setup, channels, duration, rngs,
     kin = kinematics(design.geometry, ops[0].input_speed)
     signals, info = measure(res, kin, design.geometry, setup, channels, t_start, n_samples, rngs,
                             motion=drive)
-    summaries = {"liftoff_fraction": np.asarray(res.liftoff_fraction, dtype=float),
-                 "loaded_pins_min": np.asarray(res.loaded_pins_min, dtype=float),
-                 "loaded_pins_mean": np.asarray(res.loaded_pins_mean, dtype=float)}
+    summaries = contact_summaries(res)
     return Recording(signals=signals, fs=float(info["fs"]), t_start_s=float(info["t_start_s"]),
                      solver_fs=float(res.fs), rate_error=float(info["rate_error"]),
                      summaries=summaries, profile_time_s=float(info["t_start_s"]) - t_start)

@@ -259,7 +259,7 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                   out_plm, out_main, cmg, smg, x_slot, x_dofs,
                   liftoff, pins_min, pins_sum, stats, mesh_nz, orb_nz, rot_nz,
                   load_scale, accel, inertia_vec, pin_gap, spall, brg, brg_slip,
-                  crack, crack_s, crack_tab, tab_inv_dk, tab_c):
+                  crack, crack_s, crack_tab, tab_inv_dk, tab_c, pin_peak, back_sum):
     R = T.shape[0]
     n = Mm.shape[0]
     nc = Ua.shape[0]
@@ -819,6 +819,9 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                     udk = sd_old[r, nd + k]
                     px_ = 0.0
                     py_ = 0.0
+                    sgn = T[r] * load_scale[m]
+                    peak = 0.0
+                    back = 0.0
                     for i in range(zp):
                         li = l[k, i]
                         mi = mr[k, i]
@@ -828,6 +831,11 @@ def newmark_batch(theta, substeps, h, A0inv, Mm, Minv, C, K0, Ua, B, Za, Zb,
                         fpin[i] = f
                         px_ += f * nx[k, i]
                         py_ += f * ny[k, i]
+                        peak = max(peak, f)
+                        back += 1.0 if (f > 0.0) & (li * sgn < 0.0) else 0.0
+                    if pin_peak.shape[0] > 0:
+                        pin_peak[r, k] = max(pin_peak[r, k], peak)
+                        back_sum[r, k] += back
                     Pxk[k] = px_
                     Pyk[k] = py_
                     for mm in range(n_mom if out_plm.shape[0] > 0 else 0):

@@ -193,6 +193,10 @@ class ContactResult:
         Fraction of the steps in which disc k has no pin in contact.
     loaded_pins_min, loaded_pins_mean : ndarray (R, n_d)
         Pins in contact over the steps (after the first).
+    pin_force_peak, backflank_pins_mean : ndarray (R, n_d), optional
+        The largest pin force of each disc over the output samples [N], and the mean number of
+        back-flank pins in contact (arm against the load's direction: pressed by interference,
+        not by the torque); with the housing-force channels only (their pin loop gives them).
     final_state : tuple of ndarray (R, n), optional
         Coordinates [rad] and rates [rad/s] at the last sample (to continue a run, or to start
         the reference from a settled state).
@@ -218,6 +222,8 @@ class ContactResult:
     liftoff_fraction: np.ndarray | None = None
     loaded_pins_min: np.ndarray | None = None
     loaded_pins_mean: np.ndarray | None = None
+    pin_force_peak: np.ndarray | None = None
+    backflank_pins_mean: np.ndarray | None = None
     final_state: tuple | None = None
     meta: dict = field(default_factory=dict)
 
@@ -487,6 +493,12 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
     pins_min = np.zeros((R, nd))
     pins_sum = np.zeros((R, nd))
     stats = np.zeros(4)
+    # the pin-load summaries come from the output samples' pin loop, which runs for the
+    # housing-force channels
+    track = any(want[c] for c in ("pin_force_resultant", "pin_load_moments", "crank_bearing",
+                                  "main_bearing_force"))
+    pin_peak = np.zeros((R, nd) if track else (0, nd))
+    back_sum = np.zeros((R, nd) if track else (0, nd))
     kernel = compile_kernel()
     t0 = time.perf_counter()
     c0 = time.process_time()
@@ -514,7 +526,8 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
            out_plm, out_main, cmg, smg, x_slot, dof_idx, liftoff, pins_min, pins_sum, stats, _nonzeros(Ua), _nonzeros(system.orbit_vectors),
            _nonzeros(system.rotation_vectors), scale, accel, inertia_vec,
            err.pin_gap, err.spall, err.bearing, err.slip, err.crack, err.crack_s,
-           err.crack_tab, tab_inv_dk, np.array(tab_c, dtype=float))   # writable: one kernel type
+           err.crack_tab, tab_inv_dk, np.array(tab_c, dtype=float),   # writable: one kernel type
+           pin_peak, back_sum)
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     if not np.all(np.isfinite(stats)) or stats[2] > 0:
@@ -533,7 +546,9 @@ def simulate_contact(design=None, stage=None, input_torque=None, errors=None,
     fields_ = dict(
         t=np.arange(n_out) / fs, fs=float(fs), dof_names=dof_names, **res,
         liftoff_fraction=liftoff / n_count, loaded_pins_min=pins_min,
-        loaded_pins_mean=pins_sum / n_count, final_state=(q0, v0))
+        loaded_pins_mean=pins_sum / n_count, final_state=(q0, v0),
+        pin_force_peak=pin_peak if track else None,
+        backflank_pins_mean=back_sum / n_out if track else None)
     meta = {"solver": "newmark-average-acceleration", "h": h, "substeps": substeps,
             "period_correction": x_max,
             "newton_iterations_max": int(stats[0]),
