@@ -139,10 +139,20 @@ def _unit_errors(settings: RecordSettings, spec):
         from ..dynamics.defects.tolerances import draw_part_errors
 
         classes = spec.fault.classes
-        return draw_part_errors(rng, settings.tolerances, settings.design.geometry,
+        unit = draw_part_errors(rng, settings.tolerances, settings.design.geometry,
                                 fault=classes or "healthy",
                                 severity=spec.fault.severity if classes else 1.0,
                                 sizes=dict(spec.fault.sizes))
+        if getattr(settings.tolerances, "pin_grade_step", 0.0) > 0:
+            # selective assembly: the pin grade that gives the unit the design's lost motion
+            from ..dynamics.contact.grading import assembled_unit
+            from ..dynamics.contact.model import contact_system
+            from ..dynamics.presets import get_preset
+
+            system = contact_system(settings.design, settings.stage)
+            unit = assembled_unit(system, unit, get_preset(settings.reducer).rated_input_torque,
+                                  settings.tolerances)
+        return unit
     from ..dynamics.defects.fault_classes import draw_equivalent_errors
 
     return draw_equivalent_errors(rng, spec.fault, settings.design.geometry.n_discs,

@@ -239,6 +239,7 @@ def healthy_te_statistics(reducer: str = "rv81", tolerances="calibrated", n_unit
         ``units`` (one :func:`te_summary` per unit), ``mean`` and ``sd`` of every key, and the
         settings (reducer, tolerances, load_fraction, input_torque, n_angles, loaded_pins_mean).
     """
+    from ..contact.grading import assembled_unit
     from ..contact.model import contact_system
     from ..presets import get_preset
     from ..defects.tolerances import draw_part_errors, get_tolerances
@@ -255,8 +256,9 @@ def healthy_te_statistics(reducer: str = "rv81", tolerances="calibrated", n_unit
     torque = load_fraction * preset.rated_input_torque
     rows = []
     for child in np.random.SeedSequence(seed).spawn(n_units):
-        unit = draw_part_errors(np.random.default_rng(child), tol, preset.design.geometry,
-                         fault=fault, severity=severity)
+        unit = assembled_unit(system, draw_part_errors(
+            np.random.default_rng(child), tol, preset.design.geometry, fault=fault,
+            severity=severity), preset.rated_input_torque, tol)
         carrier, te = te_over_revolution(system, unit, torque, n_angles)
         rows.append(te_summary(te + encoder_reading_error(carrier, encoder_ratio)))
     keys = list(rows[0])

@@ -8,6 +8,7 @@
   crank.
 - ``statics``: quasi-static equilibrium (one state, sweeps), the stage stiffness and the
   stiffness report.
+- ``grading``: selective assembly, the pin grade that gives a unit the design's lost motion.
 - ``budget``: the torsional stiffness budget, each element's share of the output compliance
   at rated load.
 - ``period_correction``: the trapezoidal step's period error removed by a modal mass

@@ -349,7 +349,8 @@ def pin_preload(system: ContactSystem, rated_input_torque: float, n_units: int =
 
     Static states at ``n_angles`` input angles over one pin-pass period (the disc turns by one
     pin pitch relative to the housing) for the perfect unit and for ``n_units`` healthy units
-    drawn from ``tolerances`` (seeds ``seed, seed + 1, ...``). A unit whose assembly interference
+    drawn from ``tolerances`` (seeds ``seed, seed + 1, ...``) and assembled as the preset says
+    (:func:`rvfault.dynamics.contact.grading.assembled_unit`). A unit whose assembly interference
     is taken up by the pins instead of the bearings carries a pin preload: its pins' force sum
     grows far beyond the perfect unit's, and back-flank pins (arm against the load) are pressed.
 
@@ -370,9 +371,12 @@ def pin_preload(system: ContactSystem, rated_input_torque: float, n_units: int =
     period = 2 * np.pi * g.ratio / g.n_pins
     angles = (np.arange(n_angles) + 0.5) / n_angles * period
     tol = get_tolerances(tolerances)
+    from .grading import assembled_unit
+
     units_ = [("perfect", None)] + [
-        (f"healthy {seed + u}", draw_part_errors(np.random.default_rng(seed + u), tol, g))
-        for u in range(n_units)]
+        (f"healthy {seed + u}", assembled_unit(
+            system, draw_part_errors(np.random.default_rng(seed + u), tol, g),
+            rated_input_torque, tol)) for u in range(n_units)]
     rows = []
     sums = {}
     for name, unit in units_:

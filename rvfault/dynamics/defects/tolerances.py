@@ -129,7 +129,8 @@ __all__ = ["TolerancePreset", "TOLERANCE_PRESETS", "FAULT_PARTS", "get_tolerance
            "calibration_shape", "CALIBRATION_SCALE",
            "tolerance_names", "draw_part_errors", "part_metrics"]
 
-_NOT_DEVIATIONS = ("name", "description", "cumulative_orders", "disc_pack_correlation")
+_NOT_DEVIATIONS = ("name", "description", "cumulative_orders", "disc_pack_correlation",
+                   "pin_grade_step")
 
 #: Expected magnitude of an isotropic 2-D normal offset of per-axis σ: E|r| = σ √(π/2).
 _RAYLEIGH_MEAN = math.sqrt(math.pi / 2.0)
@@ -165,6 +166,10 @@ planet_runout_tir : float
         share a pattern, ``x_k = √ρ·x_common + √(1-ρ)·x_own,k`` (marginals unchanged) [-].
     cumulative_orders : int
         Highest harmonic N of the cumulative series (amplitude scale ∝ 1/n, n = 1..N).
+    pin_grade_step : float
+        Selective assembly: the step of the pin diameter grades, as a pin radius [m]; the
+        assembler picks each unit's grade so that its lost motion is the design's
+        (:func:`rvfault.dynamics.contact.grading.grade_pins`). 0: the pins as drawn.
     """
 
     name: str
@@ -186,6 +191,7 @@ planet_runout_tir : float
     pin_circle_runout_tir: float = 0.0
     disc_pack_correlation: float = 0.0
     cumulative_orders: int = 3
+    pin_grade_step: float = 0.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -202,6 +208,11 @@ planet_runout_tir : float
             raise ParameterError("tolerances.disc_pack_correlation",
                                  f"must be a correlation in [0, 1], got {rho!r}",
                                  "give 0 for independent discs, ~0.9 for discs ground as a pack")
+        g = self.pin_grade_step
+        if isinstance(g, bool) or not isinstance(g, (int, float)) or not 0 <= g <= 1e-5:
+            raise ParameterError("tolerances.pin_grade_step",
+                                 f"must be a pin radius step in [0, 10 µm] given in m, got {g!r}",
+                                 "give e.g. 1e-6 for 1 µm grades, or 0 for no selective fit")
         n = self.cumulative_orders
         if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 12:
             raise ParameterError("tolerances.cumulative_orders",
@@ -267,6 +278,7 @@ def calibration_shape() -> TolerancePreset:
     line, which cancels between equal discs), eccentrics ground in one set-up with their journals (TIR 1 µm), carrier bores (position
     6 µm), P4-class main bearings (3 µm), gear runouts 5 µm, pin circle against the main bearing
     bore 10 µm. :data:`CALIBRATION_SCALE` multiplies all of them (``rvfault.dynamics.checks.calibration``).
+    The pins are fitted selectively in 1 µm grades (``pin_grade_step``, not scaled).
     """
     return TolerancePreset(
         name="calibration_shape",
@@ -277,7 +289,7 @@ def calibration_shape() -> TolerancePreset:
         lobe_profile_offset_sd=2.5e-6,
         disc_runout_tir=2.0e-6, eccentric_runout_tir=1.0e-6, carrier_hole_position=6.0e-6,
         main_bearing_runout_tir=3.0e-6, sun_runout_tir=5.0e-6, planet_runout_tir=5.0e-6,
-        pin_circle_runout_tir=10.0e-6, disc_pack_correlation=0.95,
+        pin_circle_runout_tir=10.0e-6, disc_pack_correlation=0.95, pin_grade_step=1.0e-6,
     )
 
 
@@ -293,7 +305,8 @@ def _calibrated() -> TolerancePreset:
         **shape.scaled(CALIBRATION_SCALE).to_dict(), "name": "calibrated",
         "description": "part tolerances of a precision RV reducer, scaled on rv81 so that the "
                        "cycloid-stage lines 39/40 of healthy units match a measured reducer "
-                       "(rvfault.dynamics.checks.calibration)"})
+                       "(rvfault.dynamics.checks.calibration); pins selectively fitted in 1 µm "
+                       "grades to the design's lost motion"})
 
 
 #: The shipped tolerance presets by name.
