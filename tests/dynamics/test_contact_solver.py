@@ -228,20 +228,29 @@ def _discrete_frequencies(K, M, h):
 def test_period_correction_restores_the_resolved_modes_frequencies():
     # The trapezoidal map of the undamped system M x'' + K x = 0 is the Cayley transform of its
     # state matrix; its eigen-angles / h are the discrete frequencies. With the corrected mass
-    # the modes below the limit get their exact frequency back (rounding: 1e-9), the others are
-    # untouched, and the correction vanishes as h -> 0.
+    # the modes below the limit, and the discs' radial modes below the radial limit, get their
+    # exact frequency back (rounding: 1e-9), the others are untouched, and the correction
+    # vanishes as h -> 0.
     import scipy.linalg
 
-    from rvfault.dynamics.contact.period_correction import _nominal_stage, corrected_mass
+    from rvfault.dynamics.contact.period_correction import (RADIAL_CORRECTION_MAX,
+                                                            RADIAL_MODE_SHARE, _nominal_radial,
+                                                            _nominal_stage, corrected_mass)
 
     h = 25e-6
-    B = SYS.disc_vectors
-    K = SYS.K_lin + _nominal_stage(SYS, None) * B.T @ B
-    w_exact = np.sqrt(np.sort(scipy.linalg.eigh(K, np.diag(SYS.J), eigvals_only=True)))
+    B, Rv = SYS.disc_vectors, SYS.radial_vectors
+    K = (SYS.K_lin + _nominal_stage(SYS, None) * B.T @ B
+         + _nominal_radial(SYS, None) * Rv.T @ Rv)
+    w2, phi = scipy.linalg.eigh(K, np.diag(SYS.J))
+    order = np.argsort(w2)
+    w_exact = np.sqrt(w2[order])
+    radial_share = (SYS.J[:, None] * (Rv.T @ Rv) @ phi * phi).sum(axis=0)[order]
     plain = _discrete_frequencies(K, np.diag(SYS.J), h)
     fixed = _discrete_frequencies(K, corrected_mass(SYS, h), h)
-    resolved = w_exact * h / 2 < 0.3
-    assert resolved.sum() >= 1                                   # the 833 Hz mode
+    x = w_exact * h / 2
+    resolved = (x < 0.3) | ((radial_share >= RADIAL_MODE_SHARE) & (x < RADIAL_CORRECTION_MAX))
+    assert (x < 0.3).sum() >= 1                                  # the 833 Hz mode
+    assert (resolved & (x >= 0.3)).sum() == 2                    # the discs' radial modes
     # uncorrected: the trapezoidal period error (2/h) arctan(ωh/2) (a 0.3 % shift at 833 Hz)
     np.testing.assert_allclose(plain, 2 / h * np.arctan(w_exact * h / 2), rtol=1e-6)
     np.testing.assert_allclose(fixed[resolved], w_exact[resolved], rtol=1e-9)

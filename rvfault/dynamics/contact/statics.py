@@ -90,7 +90,13 @@ def _newton_jacobian(H, tangent, kap):
     return np.eye(nz) + H @ (Kt - np.diag(kap))
 
 
-def _solve_static(system, T_in, k_mesh, F_err, l, m, h, max_iter=200):
+def _damping(it: int) -> float:
+    """Newton step factor: full steps first; a piecewise-linear problem can cycle between two
+    sets of pins in contact (a floating disc at light load), which shorter steps break."""
+    return 1.0 if it <= 30 else 0.5 if it <= 100 else 0.25
+
+
+def _solve_static(system, T_in, k_mesh, F_err, l, m, h, max_iter=400):
     """Newton on the contact coordinates z = (s, u); K_L is regularised by κ b bᵀ on the disc
     rows (removed again in the pins' loads)."""
     Cv = system.contact_vectors
@@ -109,7 +115,7 @@ def _solve_static(system, T_in, k_mesh, F_err, l, m, h, max_iter=200):
         _, G, Kt = pin_loads(system, z, zero, l, m, h)
         res = z - z0 + H @ (G - kap * z)
         dz = np.linalg.solve(_newton_jacobian(H, Kt, kap), -res)
-        z = z + dz
+        z = z + _damping(it) * dz
         if np.max(np.abs(dz)) < 1e-15 + 1e-12 * np.max(np.abs(z)):
             break
     else:
@@ -121,7 +127,7 @@ def _solve_static(system, T_in, k_mesh, F_err, l, m, h, max_iter=200):
 
 
 def static_coordinates(system: ContactSystem, input_torque, input_angles, errors,
-                       max_iter: int = 200) -> np.ndarray:
+                       max_iter: int = 400) -> np.ndarray:
     """Quasi-static coordinates q of a batch of units at several input angles, vectorised.
 
     The same equations and Newton iteration as :func:`static_state`, for every (run, angle)
@@ -172,11 +178,11 @@ def static_coordinates(system: ContactSystem, input_torque, input_angles, errors
     z0 = y0 @ Cv.T                                                             # (R, A, nz)
     z = z0.copy()
     zero = np.zeros_like(z)
-    for _ in range(max_iter):
+    for it in range(1, max_iter + 1):
         _, G, Kt = pin_loads(system, z, zero, l, m, h)
         res = z - z0 + np.einsum("aij,raj->rai", H, G - kap * z)
         dz = np.linalg.solve(_newton_jacobian(H[None], Kt, kap), -res[..., None])[..., 0]
-        z = z + dz
+        z = z + _damping(it) * dz
         if np.max(np.abs(dz)) < 1e-15 + 1e-12 * np.max(np.abs(z)):
             break
     else:
