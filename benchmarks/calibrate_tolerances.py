@@ -26,7 +26,9 @@ def main() -> None:
     args = ap.parse_args()
     t0 = time.perf_counter()
     if not args.report_only:
-        scale, st = fit_scale(calibration_shape(), n_units=10)
+        # the bracket holds the scales of a precision reducer (at 3x the tolerances a floating
+        # disc at 5 % load has states the static Newton does not settle)
+        scale, st = fit_scale(calibration_shape(), n_units=10, bracket=(0.4, 1.0))
         print(f"fitted scale {scale:.4f} (10 units: 39/40 geometric mean "
               f"{st['geomean_39_40']:.3f} arcsec, target {MEASURED.line_target:.3f}); "
               f"shipped CALIBRATION_SCALE = {CALIBRATION_SCALE}")

@@ -98,3 +98,19 @@ def test_the_crank_path_in_series_is_the_fitted_linear_element():
     assert series == pytest.approx(P.design.stiffness.carrier_bearing, rel=1e-12)
     # and the radial path leaves the carrier out: stiffer than the torque path
     assert min(SYS.radial_stiffness) > 5 * max(SYS.rotation_stiffness)
+
+
+def test_the_pairwise_fallback_of_the_batch_statics_gives_the_same_states():
+    # static_coordinates solves a batch at once and falls back to solving each (run, angle)
+    # alone (with the load continuation) where the batch Newton does not settle; forced here by
+    # a one-iteration limit, both paths give the same states (Newton tolerance 1e-12: 1e-10)
+    from rvfault.dynamics.contact.errors import pack_errors
+    from rvfault.dynamics.contact.statics import static_coordinates
+
+    tol = get_tolerances("calibrated")
+    err = pack_errors([draw_part_errors(np.random.default_rng(k), tol, G) for k in range(3)], G)
+    T = np.full(3, 0.25 * T_RATED)
+    th = np.array([0.0, 0.3])
+    a = static_coordinates(SYS, T, th, err)
+    b = static_coordinates(SYS, T, th, err, max_iter=1)
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-10 * np.abs(a).max())

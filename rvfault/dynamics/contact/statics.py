@@ -98,7 +98,33 @@ def _damping(it: int) -> float:
 
 def _solve_static(system, T_in, k_mesh, F_err, l, m, h, max_iter=400):
     """Newton on the contact coordinates z = (s, u); K_L is regularised by κ b bᵀ on the disc
-    rows (removed again in the pins' loads)."""
+    rows (removed again in the pins' loads). Where Newton does not converge (a floating disc at
+    light load can cycle between two sets of loaded pins), the load is approached from above:
+    solved at 2, 4, ... times T_in until it converges, then stepped back down to T_in, each
+    solve starting from the last state (the active set changes little between steps)."""
+    try:
+        return _newton_static(system, T_in, k_mesh, F_err, l, m, h, max_iter)
+    except SolverError:
+        pass
+    ladder = [T_in * 2.0 ** k for k in range(1, 7)]
+    for i, T in enumerate(ladder):
+        try:
+            out = _newton_static(system, T, k_mesh, F_err, l, m, h, max_iter)
+        except SolverError:
+            continue
+        z = out[1]
+        for T_down in ladder[:i][::-1] + [T_in]:
+            out = _newton_static(system, T_down, k_mesh, F_err, l, m, h, max_iter, z_start=z)
+            z = out[1]
+        return out
+    raise SolverError("static_state", f"Newton did not converge in {max_iter} iterations, "
+                      "also from up to 64x the load",
+                      "check the load (a disc without any pin in contact carries nothing)")
+
+
+def _newton_static(system, T_in, k_mesh, F_err, l, m, h, max_iter=400, z_start=None):
+    """One Newton solve of :func:`_solve_static` (from ``z_start``, default the linear
+    prediction)."""
     Cv = system.contact_vectors
     kap = _regularisation(system)
     K = system.K_lin + np.einsum("j,ja,jb->ab", k_mesh - system.mesh_mean,
@@ -109,7 +135,7 @@ def _solve_static(system, T_in, k_mesh, F_err, l, m, h, max_iter=400):
     y0, W = y[:, 0], y[:, 1:]                                               # KR⁻¹F, KR⁻¹Cᵀ
     H = Cv @ W
     z0 = Cv @ y0
-    z = z0.copy()
+    z = z0.copy() if z_start is None else np.array(z_start, dtype=float)
     zero = np.zeros_like(z)
     for it in range(1, max_iter + 1):
         _, G, Kt = pin_loads(system, z, zero, l, m, h)
@@ -186,8 +212,15 @@ def static_coordinates(system: ContactSystem, input_torque, input_angles, errors
         if np.max(np.abs(dz)) < 1e-15 + 1e-12 * np.max(np.abs(z)):
             break
     else:
-        raise SolverError("static_coordinates", f"Newton did not converge in {max_iter} "
-                          "iterations", "check the loads (a disc needs a pin in contact)")
+        # some (run, angle) cycles: solve each pair alone, with the load continuation of
+        # _solve_static (the ones that converged come out the same to the Newton tolerance)
+        out = np.empty((errors.n_runs, th.size, system.n_dof))
+        for r in range(errors.n_runs):
+            for a in range(th.size):
+                out[r, a] = _solve_static(system, float(T[r]), k_mesh[:, a],
+                                          F[r, :, a] - T[r] * system.load_vector, l[a], m[a],
+                                          h[r, a])[0]
+        return out
     _, G, _ = pin_loads(system, z, zero, l, m, h)
     return y0 - np.einsum("aik,rak->rai", W, G - kap * z)
 
