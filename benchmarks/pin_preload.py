@@ -17,7 +17,7 @@ import json
 import numpy as np
 
 from rvfault.dynamics.contact.model import contact_system
-from rvfault.dynamics.contact.statics import pin_preload
+from rvfault.dynamics.contact.preload import pin_preload
 from rvfault.dynamics.presets import get_preset
 
 

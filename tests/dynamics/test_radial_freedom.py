@@ -54,22 +54,31 @@ def test_a_radially_displaced_crank_bore_moves_the_disc_not_only_the_pins():
 
 def test_healthy_units_are_not_pinched():
     # selective assembly (the calibrated tolerances fit the pins in 1 µm grades to the design's
-    # lost motion): a healthy unit's pin-force sum at 25 % load within 1.5x the perfect unit's
-    # (issue 20; measured for seed 11: 1.07 with its grade, −8 µm, and 4.80 as drawn), and no
-    # back-flank pin pressed
-    tol = get_tolerances("calibrated")
+    # lost motion), on a unit of twice the calibrated tolerances so that it is pinched as
+    # drawn (seed 11: 6.29x the perfect unit's pin-force sum at 25 % load, lost motion 0.24
+    # arcmin): graded (−10 µm, measured) its pin-force sum is within 1.5x the perfect unit's
+    # (measured 1.06), no back-flank pin is pressed, and its lost motion is the design's 0.87
+    # arcmin (measured 0.91) within one grade's step (about 0.15 arcmin = 4.4e-5 rad)
+    tol = get_tolerances("calibrated").scaled(2.0, name="calibrated x2")
     drawn = draw_part_errors(np.random.default_rng(11), tol, G)
     built = assembled_unit(SYS, drawn, T_RATED, tol)
     perfect = _pin_sum(ZERO)
-    assert _pin_sum(drawn) > 2.0 * perfect                   # the unit as drawn is pinched
+    assert _pin_sum(drawn) > 3.0 * perfect
     assert _pin_sum(built) < 1.5 * perfect
     assert static_sweep(SYS, [0.25 * T_RATED], PASS, built)["backflank_pins"].max() == 0
-    # the grade moved its lost motion to the design's, 0.87 arcmin (measured 0.81 with the
-    # grade, 0.24 as drawn), within one 1 µm grade's step in lost motion (about 0.15 arcmin
-    # = 4.4e-5 rad)
     target = design_lost_motion(SYS, T_RATED)
     assert abs(lost_motion(SYS, T_RATED, built) - target) < 4.4e-5
     assert abs(lost_motion(SYS, T_RATED, drawn) - target) > 1.5e-4
+
+
+def test_calibrated_healthy_units_run_at_the_perfect_units_pin_load():
+    # the figure rvfault validate reports: median over 8 calibrated healthy units of the pin-force
+    # sum at 25 % load over the perfect unit's within 1.5 (issue 20; measured 1.06)
+    from rvfault.dynamics.contact.preload import pin_preload
+
+    rep = pin_preload(SYS, T_RATED, n_units=8)
+    assert rep["healthy_pin_force_ratio"] < 1.5
+    assert rep["healthy_backflank_pins"] < 0.5
 
 
 def test_grading_leaves_a_perfect_unit_alone():

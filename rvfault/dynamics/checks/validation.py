@@ -281,7 +281,8 @@ def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_unit
                               healthy_te_statistics)
     from ..contact.budget import stiffness_budget
     from ..contact.model import contact_system
-    from ..contact.statics import pin_preload, stiffness_report
+    from ..contact.preload import pin_preload
+    from ..contact.statics import stiffness_report
     from ..presets import crank_path_of, get_preset
 
     preset = get_preset(reducer)

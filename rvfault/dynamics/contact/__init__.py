@@ -8,6 +8,8 @@
   crank.
 - ``statics``: quasi-static equilibrium (one state, sweeps), the stage stiffness and the
   stiffness report.
+- ``preload``: the pins' loads of healthy units against the perfect unit's (is a unit
+  pinched?).
 - ``grading``: selective assembly, the pin grade that gives a unit the design's lost motion.
 - ``budget``: the torsional stiffness budget, each element's share of the output compliance
   at rated load.

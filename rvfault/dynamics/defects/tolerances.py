@@ -294,9 +294,11 @@ def calibration_shape() -> TolerancePreset:
 
 
 #: Scale of :func:`calibration_shape` fitted on rv81 (``benchmarks/calibrate_tolerances.py``:
-#: 1.142 on 10 units): the geometric mean of the means of the orders 39 and 40 over healthy units
-#: equals the measured 2.15 arcsec.
-CALIBRATION_SCALE = 1.14
+#: 0.6416 on 10 units, floating discs and selectively assembled pins; 1.142 when the discs
+#: followed their eccentrics and the units were built pinched, their preload flattening the
+#: lines): the geometric mean of the means of the orders 39 and 40 over healthy units equals
+#: the measured 2.15 arcsec.
+CALIBRATION_SCALE = 0.64
 
 
 def _calibrated() -> TolerancePreset:
