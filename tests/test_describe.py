@@ -213,3 +213,42 @@ def test_a_described_card_of_an_older_state_is_replaced(tiny_dataset, tmp_path,
     assert generation._write_card(scenario, copy, manifest, older) is None
     new = (copy / "README.md").read_text()
     assert new != card and new == generation._card(scenario, manifest)
+
+
+# --------------------------------------------------------------------------- issue 23 item 1
+
+def test_describe_verifies_what_it_reads(tiny_dataset, tmp_path, capsys):
+    # before issue 23 describe trusted the shards unless --verify
+    import shutil
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    shard = ds / "runs" / "part-00002.parquet"
+    data = bytearray(shard.read_bytes())
+    data[len(data) // 2] ^= 0x01
+    shard.write_bytes(bytes(data))
+    assert main(["describe", str(ds)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "runs/part-00002.parquet: checksum mismatch" in err
+
+
+@pytest.mark.parametrize("key, value", [("fs_hz", 16384.0), ("channels", ["acc_housing_1",
+                                         "keyphase_input", "transmission_error"]),
+                                        ("root_seed", 12)])
+def test_an_edited_copy_of_a_scenario_value_in_the_manifest_is_refused(tiny_dataset, tmp_path,
+                                                                        capsys, key, value):
+    # an edited fs_hz made describe print twice the rate and twice the samples of the records
+    import shutil
+
+    import rvfault
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    m = json.loads((ds / "manifest.json").read_text())
+    m[key] = value
+    (ds / "manifest.json").write_text(json.dumps(m))
+    assert main(["describe", str(ds)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"manifest.json: {key}: is " in err and "edited" in err
+    with pytest.raises(rvfault.errors.DatasetError, match=key):
+        rvfault.load(ds, verify_checksums=False)

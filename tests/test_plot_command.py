@@ -92,3 +92,44 @@ def test_an_existing_file_or_a_kernel_path_is_refused_in_one_line(tiny_dataset, 
     assert main(["plot", str(tiny_dataset), "--run", "1", "--out", "/proc/x.png"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "/proc" in err
+
+
+# --------------------------------------------------------------------------- issue 23 item 1
+
+def _flip_a_bit(shard):
+    data = bytearray(shard.read_bytes())
+    data[len(data) // 2] ^= 0x01                              # one bit in the data pages
+    shard.write_bytes(bytes(data))
+
+
+@pytest.mark.parametrize("table, argv", [
+    ("signals", ["--run", "3", "--kind", "time"]),
+    ("signals", ["--run", "4", "--kind", "spectrum"]),
+    ("runs", ["--run", "0"]),
+    ("spectra", ["--compare", "healthy", "cycloid_runout"]),
+    ("runs", ["--compare", "healthy", "cycloid_runout"]),
+])
+def test_plot_refuses_a_flipped_bit_in_what_it_draws(tiny_dataset, tmp_path, capsys, table,
+                                                     argv):
+    # before issue 23 plot read with checksums off: a flipped bit became a 1e24 sample
+    import shutil
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    _flip_a_bit(ds / table / "part-00001.parquet")
+    out = tmp_path / "x.png"
+    assert main(["plot", str(ds), *argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{table}/part-00001.parquet: checksum mismatch" in err
+    assert not out.exists()
+
+
+def test_plot_of_a_run_outside_the_damaged_shard_is_drawn(tiny_dataset, tmp_path, capsys):
+    # it verifies what it reads: run 0 is in batch 0, the damaged signals shard is batch 1's
+    import shutil
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    _flip_a_bit(ds / "signals" / "part-00001.parquet")
+    info = plot(capsys, str(ds), "--run", "0", "--kind", "time", "--out", str(tmp_path / "a.png"))
+    assert info["run_id"] == 0

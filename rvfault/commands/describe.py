@@ -8,7 +8,8 @@ def register(sub) -> None:
                        "conditions, channels, what a record resolves, lift-off, size")
     p.add_argument("dataset", metavar="DIR", help="dataset directory (from rvfault generate)")
     p.add_argument("--verify", action="store_true",
-                   help="hash every shard first, as rvfault.load does (slower)")
+                   help="hash every shard, also those describe does not read (those it reads "
+                        "are hashed always, as rvfault.load does)")
     p.add_argument("--no-scan", action="store_true",
                    help="do not read the keyphase records (read by default up to 512 MiB of "
                         "signals)")
@@ -23,8 +24,11 @@ def run(args) -> int:
     from rvfault.commands._output import emit
     from rvfault.datasets.describe import describe, format_description, write_card
 
-    s = describe(args.dataset, scan_keyphase=False if args.no_scan else None,
-                 verify_checksums=args.verify)
+    if args.verify:
+        from rvfault.datasets.integrity import verify
+
+        verify(args.dataset)
+    s = describe(args.dataset, scan_keyphase=False if args.no_scan else None)
     text = format_description(s)
     if args.write_card:
         s["card"] = str(write_card(args.dataset, s))

@@ -113,19 +113,36 @@ def _save(fig, out, overwrite=False):
     return str(path), path.stat().st_size
 
 
+def _verified(dataset, table: str, batches=None) -> None:
+    """Verify the checksums of the runs shards and of the ``table`` shards (of ``batches``,
+    default all) that a plot reads: it never draws a flipped bit."""
+    from rvfault.datasets.integrity import verify
+    from rvfault.datasets.reader import read_manifest
+    from rvfault.datasets.schema import shard_path
+
+    manifest = read_manifest(dataset)
+    want = None if batches is None else {shard_path(table, b) for b in batches}
+    paths = [s["path"] for s in manifest["shards"]["runs"]]
+    paths += [s["path"] for s in manifest["shards"][table] if want is None or s["path"] in want]
+    verify(dataset, manifest, paths=paths)
+
+
 def _one_run(args) -> dict:
     import numpy as np
 
     import rvfault
     from rvfault import plots
+    from rvfault.datasets.integrity import check_manifest
     from rvfault.datasets.reader import read_runs
     from rvfault.errors import ParameterError
 
+    _verified(args.dataset, "runs")
     runs, manifest = read_runs(args.dataset, verify_checksums=False)
     if args.run not in set(runs["run_id"].tolist()):
         raise ParameterError("--run", f"run {args.run} is not in the dataset (run_id "
                              f"{runs['run_id'].min()}..{runs['run_id'].max()})",
                              "pass a run_id of the runs table (rvfault describe DIR)")
+    _verified(args.dataset, "signals", {check_manifest(args.dataset).batch_of_run[args.run]})
     ch = _channel(args, manifest)
     kp = "keyphase_input" if "keyphase_input" in manifest["channels"] else None
     enc = ("output_angle" if args.kind == "order" and "output_angle" in manifest["channels"]
@@ -224,6 +241,7 @@ def _compare(args) -> dict:
     from rvfault.datasets.reader import read_runs, read_spectra
     from rvfault.errors import ParameterError
 
+    _verified(args.dataset, "spectra")
     runs, manifest = read_runs(args.dataset, verify_checksums=False)
     c1, c2 = args.compare
     labels = sorted(set(runs["label"]))
@@ -234,7 +252,7 @@ def _compare(args) -> dict:
     if c1 == c2:
         raise ParameterError("--compare", f"names {c1!r} twice", "name two different classes")
     ch = _channel(args, manifest)
-    f, A, ids = read_spectra(args.dataset, ch, verify_checksums=False)
+    f, A, ids = read_spectra(args.dataset, ch, verify_checksums=False)   # verified above
     by_id = runs.set_index("run_id").loc[ids]
     common = sorted(set(by_id.loc[by_id["label"] == c1, "speed_rpm"])
                     & set(by_id.loc[by_id["label"] == c2, "speed_rpm"]))

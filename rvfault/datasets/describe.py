@@ -67,14 +67,15 @@ def _disk_bytes(root: Path) -> dict:
     return out
 
 
-def _keyphase_scan(root: Path, channels, run_ids) -> dict:
+def _keyphase_scan(root: Path, channels, run_ids, verify_checksums: bool = True) -> dict:
     """Per keyphase channel: records, and records with at least one rising edge."""
     from ..rig.sensors import pulse_times
     from .reader import iter_batches
 
     out = {c: {"records": 0, "records_with_pulse": 0} for c in channels}
+    # verify_checksums: every shard the scan reads is hashed (describe hashed the others)
     for b in iter_batches(root, batch_runs=64, channels=list(channels), run_ids=run_ids,
-                          verify_checksums=False):
+                          verify_checksums=verify_checksums):
         for j, c in enumerate(b.channels):
             for x in b.signals[:, j]:
                 out[c]["records"] += 1
@@ -83,7 +84,7 @@ def _keyphase_scan(root: Path, channels, run_ids) -> dict:
 
 
 def describe(path, *, scan_keyphase: bool | None = None,
-             verify_checksums: bool = False) -> dict:
+             verify_checksums: bool = True) -> dict:
     """The summary of a dataset directory (see :func:`rvfault.datasets.hub.summarize`).
 
     Parameters
@@ -94,8 +95,11 @@ def describe(path, *, scan_keyphase: bool | None = None,
         Read the keyphase records and count those holding a pulse (``keyphase_scan`` of the
         summary). Default: when the signals table is at most :data:`KEYPHASE_SCAN_BYTES`.
     verify_checksums : bool
-        Hash every shard first (as :func:`rvfault.load` does); the counts of the manifest are
-        checked always.
+        Hash the shards it reads first, as :func:`rvfault.load` does (the runs shards, the
+        first signals and spectra shards, and the signals shards of a keyphase scan); the
+        counts of the manifest and its copies of the scenario's values (``fs_hz``,
+        ``channels``) are checked always. False trusts the shards (a caller that has just
+        verified them).
 
     Returns
     -------
@@ -117,10 +121,17 @@ def describe(path, *, scan_keyphase: bool | None = None,
     if not (root / MANIFEST_FILE).is_file():
         raise DatasetError(str(root), f"no {MANIFEST_FILE}: not an rvfault dataset",
                            "pass a directory written by `rvfault generate`")
-    runs, manifest = read_runs(root, verify_checksums=verify_checksums)
-    stats = hub.runs_statistics(runs)
+    from .integrity import verify
+    from .reader import read_manifest
+
+    manifest = read_manifest(root)
     first = {t: root / manifest["shards"][t][0]["path"] for t in TABLES
              if manifest["shards"].get(t)}
+    if verify_checksums:
+        verify(root, manifest, paths=[s["path"] for s in manifest["shards"]["runs"]]
+               + [str(p.relative_to(root).as_posix()) for t, p in first.items() if t != "runs"])
+    runs, manifest = read_runs(root, verify_checksums=False)
+    stats = hub.runs_statistics(runs)
     units = dict(CHANNEL_UNITS)
     if "signals" in first:
         tab = pq.read_table(first["signals"], columns=["channel", "unit"])
@@ -151,7 +162,8 @@ def describe(path, *, scan_keyphase: bool | None = None,
     kp = [c for c in manifest["channels"] if c in hub.KEYPHASE_SHAFTS]
     if scan_keyphase is None:
         scan_keyphase = summary["bytes"].get("signals", 0) <= KEYPHASE_SCAN_BYTES
-    summary["keyphase_scan"] = (_keyphase_scan(root, kp, runs["run_id"].tolist())
+    summary["keyphase_scan"] = (_keyphase_scan(root, kp, runs["run_id"].tolist(),
+                                               verify_checksums)
                                 if kp and scan_keyphase else {})
     summary["path"] = str(root)
     if "runs" in first:

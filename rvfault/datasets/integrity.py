@@ -151,8 +151,11 @@ def _check_structure(p: Path, m) -> None:
             seen.add(s["path"])
 
 
-def verify(path, manifest: dict | None = None) -> dict:
+def verify(path, manifest: dict | None = None, paths=None) -> dict:
     """Check every listed shard's size and SHA-256 against the manifest; return the manifest.
+
+    ``paths`` (shard paths relative to the dataset, e.g. ``"signals/part-00001.parquet"``)
+    limits the check to the shards a reader is about to read (default: every listed shard).
 
     Raises
     ------
@@ -165,8 +168,11 @@ def verify(path, manifest: dict | None = None) -> dict:
     root = _root(path)
     manifest = read_manifest(root) if manifest is None else manifest
     fix = _shard_fix(root)
+    only = None if paths is None else set(paths)
     for table in TABLES:
         for s in manifest["shards"][table]:
+            if only is not None and s["path"] not in only:
+                continue
             p = root / s["path"]
             try:
                 size = p.stat().st_size
@@ -301,6 +307,8 @@ def check_manifest(path, manifest: dict | None = None, partial: bool = False) ->
         raise _manifest_error(mp, "n_runs_planned", f"records {planned} runs in "
                               f"{m['n_batches']} batches, its scenario plans "
                               f"{plan.n_runs} in {plan.n_batches}")
+    if plan is not None:
+        _check_against_plan(mp, m, plan)
     failed = {f["run_id"] for f in m["failed_runs"]}
     rows, listed = {}, {}
     batch_of = {shard_path(t, b): b for t in TABLES for b in range(m["n_batches"])}
@@ -376,6 +384,26 @@ def check_manifest(path, manifest: dict | None = None, partial: bool = False) ->
                            "(scenario text in manifest.json), or in Python pass partial=True "
                            f"to load the {len(run_ids)} runs that are there")
     return inv
+
+
+def _check_against_plan(mp: Path, m: dict, plan) -> None:
+    """The manifest's copies of scenario values (sampling rate, channels, name, seed, model,
+    reducer) are those of its scenario text (which its SHA-256 protects): an edited copy
+    would make every reader describe records that are not there."""
+    fields = (("fs_hz", float(plan.fs), lambda v: float(v)),
+              ("channels", list(plan.channels), list),
+              ("name", plan.name, str), ("root_seed", plan.seed, lambda v: v),
+              ("model", plan.model, str), ("reducer", plan.reducer, str))
+    for key, want, conv in fields:
+        if key not in m:
+            continue
+        try:
+            got = conv(m[key])
+        except (TypeError, ValueError):
+            got = m[key]
+        if got != want:
+            raise _manifest_error(mp, key, f"is {m[key]!r}, its scenario text says {want!r} "
+                                  "(manifest.json was edited)")
 
 
 def _channel_problem(sp: Path, n_runs: int, channels) -> str:
