@@ -194,7 +194,8 @@ def record_batch(settings: RecordSettings, specs, errors):
 def _describe(spec) -> dict:
     return {"run_id": spec.run_id, "unit_id": spec.unit_id, "label": spec.fault.label,
             "severity": spec.fault.severity, "speed_rpm": spec.speed_rpm,
-            "input_torque_Nm": spec.input_torque}
+            "input_torque_Nm": spec.input_torque,
+            **({"profile": spec.profile.name} if spec.profile is not None else {})}
 
 
 def _finite(signals) -> np.ndarray:

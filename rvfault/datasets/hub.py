@@ -57,6 +57,9 @@ HF_DTYPES = {"int32": "int32", "int64": "int64", "uint64": "uint64", "float64": 
 #: rate of its shaft [Hz] (one pulse per revolution).
 KEYPHASE_SHAFTS = {"keyphase_input": "input_hz", "keyphase_output": "output_hz"}
 
+#: Failed runs listed one a row in the card (the others are counted).
+FAILED_ROWS = 20
+
 
 def label_names(labels) -> list:
     """Labels in class order: those of :data:`rvfault.rig.faults.FAULT_CLASSES` present, in
@@ -209,6 +212,7 @@ def summarize(manifest: dict, cells, *, duration_s: float, channel_units: dict,
         "tolerances": tol["name"] if tol else None,
         "n_runs": int(manifest["n_runs"]), "n_runs_planned": int(manifest["n_runs_planned"]),
         "failed_runs": len(manifest.get("failed_runs", [])),
+        "failed": [_failed_record(f) for f in manifest.get("failed_runs", [])],
         "class_names": labels,
         "severity_units": severity_units(labels, manifest.get("model", "paper-linear")),
         "conditions": [{"speed_rpm": s, "load_fraction": lf, "profile": p}
@@ -226,6 +230,23 @@ def summarize(manifest: dict, cells, *, duration_s: float, channel_units: dict,
         "bytes_total": int(sum(table_bytes.values())),
         "feature_table": feature_table,
     }
+
+
+def _failed_record(f: dict) -> dict:
+    """A failed run of the manifest as the card lists it (its condition and the reason)."""
+    def num(k):
+        v = f.get(k)
+        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+
+    sp, tq = num("speed_rpm"), num("input_torque_Nm")
+    cond = ", ".join(x for x in (
+        f"profile {f['profile']}" if f.get("profile") else None,
+        f"{sp:g} rpm" + (" peak" if f.get("profile") else "") if sp is not None else None,
+        f"{tq:.3f} N·m" if tq is not None else None) if x)
+    reason = str(f.get("reason", "")).replace("|", "/").replace("\n", " ")
+    return {"run_id": int(f["run_id"]), "unit_id": f.get("unit_id", ""),
+            "label": str(f.get("label", "")), "severity": num("severity") or 0.0,
+            "condition": cond or "-", "reason": reason}
 
 
 def severity_units(labels, model: str) -> dict:
@@ -323,6 +344,8 @@ def summary_markdown(s: dict) -> str:
         if ch not in names:
             continue
         pulses = [q["keyphase_pulses"][ch] for q in s["resolution"]]
+        if not pulses:                          # no run present (every run failed)
+            continue
         lo, hi = min(pulses), max(pulses)
         text = (f"`{ch}`: {lo:.3g}–{hi:.3g} pulses per record (one per revolution of its "
                 "shaft)" if hi > lo else f"`{ch}`: {lo:.3g} pulses per record")
@@ -356,6 +379,19 @@ def summary_markdown(s: dict) -> str:
             a, b = p["loaded_pins_mean_range"]
             lines.append(f"Loaded pins per disc: fewest in any run {p['loaded_pins_min']:g}; "
                          f"run means {a:.1f}–{b:.1f}.")
+    failed = s.get("failed") or []
+    if failed:
+        lines += ["", "## Failed runs", "",
+                  f"{len(failed)} of the {s['n_runs_planned']} planned runs failed in "
+                  "generation and are absent (`failed_runs` in manifest.json; the other runs "
+                  "are complete and readable):", "",
+                  "| run_id | unit | label | severity | condition | reason |",
+                  "|---:|---:|---|---:|---|---|"]
+        for f in failed[:FAILED_ROWS]:
+            lines.append(f"| {f['run_id']} | {f['unit_id']} | {f['label']} | "
+                         f"{f['severity']:g} | {f['condition']} | {f['reason']} |")
+        if len(failed) > FAILED_ROWS:
+            lines.append(f"| ... | | | | | {len(failed) - FAILED_ROWS} more in manifest.json |")
     lines += ["", "## Size", "",
               f"{_size(s['bytes_total'])} on disk: " + ", ".join(
                   f"{k} {_size(v)}" for k, v in s["bytes"].items()) + ". Scenario "

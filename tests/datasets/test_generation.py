@@ -158,6 +158,52 @@ def test_a_diverging_run_is_reported_and_never_written(tmp_path, monkeypatch):
     assert json.loads((out / "manifest.json").read_text())["failed_runs"][0]["run_id"] == 2
 
 
+def _poison(monkeypatch, which):
+    """Make the runs ``which(spec)`` selects give non-finite signals (as a diverging solver
+    does); generation records them as failed."""
+    import rvfault.datasets.batch as batch
+    from rvfault.rig.record import Recording
+
+    real = batch.record_batch
+
+    def poisoned(settings, specs, errors):
+        rec = real(settings, specs, errors)
+        for i, s in enumerate(specs):
+            if which(s):
+                for x in rec.signals.values():
+                    x[i, 5] = np.nan
+        return Recording(rec.signals, rec.fs, rec.t_start_s, rec.solver_fs, rec.rate_error)
+
+    monkeypatch.setattr(batch, "record_batch", poisoned)
+
+
+@pytest.mark.parametrize("which, n_failed", [(lambda s: s.fault.label == "healthy", 4),
+                                             (lambda s: True, 8)])
+def test_failed_runs_never_block_the_dataset_and_the_card_lists_them(tmp_path, monkeypatch,
+                                                                     which, n_failed):
+    # issue 23 item 3: a class (or every run) failing left no manifest: the card writer
+    # raised (min() of an empty list), and every --resume repeated it
+    _poison(monkeypatch, which)
+    out = tmp_path / "d"
+    s = generate(tiny(tmp_path), out, progress=False)
+    assert len(s.failed) == n_failed and s.n_runs == 8 - n_failed
+    m = json.loads((out / "manifest.json").read_text())
+    assert len(m["failed_runs"]) == n_failed
+    card = (out / "README.md").read_text()
+    assert "## Failed runs" in card and f"{n_failed} of the 8 planned runs failed" in card
+    for f in m["failed_runs"]:
+        assert f"| {f['run_id']} | {f['unit_id']} | {f['label']} |" in card
+    assert "non-finite signal values" in card
+    # resuming the complete dataset is a no-op that succeeds
+    assert generate(tiny(tmp_path), out, resume=True, progress=False).n_new_runs == 0
+    if s.n_runs:
+        import rvfault
+        from rvfault.datasets.describe import describe, format_description
+
+        assert len(rvfault.load(out).runs) == s.n_runs
+        assert "## Failed runs" in format_description(describe(out))
+
+
 def test_the_library_prints_nothing_and_the_cli_renders_progress(tmp_path, monkeypatch,
                                                                  capsys):
     import builtins
