@@ -212,11 +212,73 @@ def test_files_the_user_added_survive_a_resume(reference, tmp_path):
     (out / "notes.txt").write_text("mine")
     (out / "runs" / "README.txt").write_text("also mine")
     (out / "signals" / schema.shard_path("signals", 0).split("/")[1]).unlink()
-    generate(sc, out, resume=True)
+    # a file in a table directory makes the reader (and pandas on runs/) refuse the dataset:
+    # resume restores every shard, keeps the file, and says so instead of reporting success
+    with pytest.raises(DatasetError, match=r"runs/README\.txt.*rvfault\.load refuses") as e:
+        generate(sc, out, resume=True)
+    assert "move them out" in e.value.fix
     assert (out / "notes.txt").read_text() == "mine"
     assert (out / "runs" / "README.txt").read_text() == "also mine"
     got = tree(out)
     assert {k: v for k, v in got.items() if k not in ("notes.txt", "runs/README.txt")} == tree(ref)
+    # the fix, followed: the file moved out, the dataset loads and resume succeeds
+    (out / "runs" / "README.txt").rename(tmp_path / "README.txt")
+    import rvfault
+
+    assert len(rvfault.load(out).runs) == 4
+    assert generate(sc, out, resume=True).n_new_runs == 0
+
+
+# --------------------------------------------------------------------------- issue 23 item 6
+
+@pytest.mark.parametrize("key", ["rows", "bytes"])
+def test_resume_corrects_an_edited_shard_record_so_that_load_accepts(reference, tmp_path, key):
+    # before: resume printed "1005 runs" or "1 damaged shards restored", exit 0, and load
+    # kept refusing the manifest it had left as it was
+    import rvfault
+
+    sc, ref = reference
+    out = copy_of(reference, tmp_path)
+    m = json.loads((out / "manifest.json").read_text())
+    m["shards"]["runs"][1][key] += 1000
+    if key == "rows":
+        m["n_runs"] += 1000
+    (out / "manifest.json").write_text(json.dumps(m, indent=1, sort_keys=True) + "\n")
+    with pytest.raises(DatasetError):
+        rvfault.load(out)
+    s = generate(sc, out, resume=True)
+    assert s.n_runs == 4
+    assert tree(out) == tree(ref)                      # the manifest as generated, byte for byte
+    assert rvfault.load(out).signals.shape[0] == 4
+    if key == "rows":
+        assert any("corrected (runs/part-00001.parquet: rows 1001 -> 1)" in n for n in s.notes)
+
+
+def test_resume_with_a_stray_file_in_a_table_directory_exits_2(reference, tmp_path, capsys):
+    sc, _ = reference
+    out = copy_of(reference, tmp_path)
+    (out / "signals" / "extra.parquet").write_bytes(b"not mine")
+    assert cli("generate", sc, "--out", out, "--resume") == 2
+    err = capsys.readouterr().err
+    last = err.splitlines()[-1]                         # after the progress notes
+    assert last.startswith("rvfault generate: error: ") and "move them out" in last
+    assert "signals/extra.parquet" in last and "rvfault.load refuses" in last
+    assert (out / "signals" / "extra.parquet").read_bytes() == b"not mine"
+
+
+@pytest.mark.parametrize("edit", [{"signals": {"a": 1}}, {"signals": "x"}, {"runs": [3]}])
+def test_resume_on_a_manifest_of_the_wrong_shape_is_one_line(reference, tmp_path, capsys, edit):
+    # a non-list shards.signals gave a TypeError traceback
+    sc, _ = reference
+    out = copy_of(reference, tmp_path)
+    m = json.loads((out / "manifest.json").read_text())
+    m["shards"].update(edit)
+    (out / "manifest.json").write_text(json.dumps(m))
+    before = tree(out)
+    assert cli("generate", sc, "--out", out, "--resume") == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "manifest.json: shards." in err
+    assert tree(out) == before
 
 
 # --------------------------------------------------------------------------- item 3: resources

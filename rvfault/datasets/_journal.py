@@ -91,6 +91,16 @@ def _file_ok(root: Path, rec: dict) -> bool:
         return False
 
 
+def _parquet_rows(p: Path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        return int(pq.read_metadata(p).num_rows)
+    except (pa.ArrowException, OSError):
+        return None
+
+
 class DirectoryState:
     """What is already in the output directory and what is recorded about it."""
 
@@ -101,6 +111,8 @@ class DirectoryState:
         self.torn = False
         self.header = None
         self.from_manifest = False
+        #: records whose rows were corrected from their verified files (by damaged())
+        self.corrected = []
         #: the manifest found on resume (None if none)
         self.manifest = None
         mine = {LOCK_FILE, STATE_FILE}
@@ -141,6 +153,9 @@ class DirectoryState:
                 raise DatasetError(str(manifest_path), f"schema {manifest.get('schema_version')}"
                                    f", this rvfault writes {schema.SCHEMA_VERSION}",
                                    "generate again into another --out")
+            from .integrity import _check_structure
+
+            _check_structure(manifest_path, manifest)     # a DatasetError naming the key
             self.records = _records_from_manifest(manifest, scenario)
             self.from_manifest = True
             self.manifest = manifest
@@ -181,10 +196,21 @@ class DirectoryState:
         return found
 
     def damaged(self) -> dict:
-        """``{batch: [paths]}`` of recorded files that are missing or do not match."""
+        """``{batch: [paths]}`` of recorded files that are missing or do not match.
+
+        A file that matches its record's size and SHA-256 is the one that was recorded; a
+        record whose ``rows`` disagree with that file's Parquet footer was edited, and is
+        corrected from the file (listed in :attr:`corrected`).
+        """
         bad = {}
+        self.corrected = []
         for b, rec in sorted(self.records.items()):
             for f in rec["files"]:
                 if not _file_ok(self.out, f):
                     bad.setdefault(b, []).append(f["path"])
+                elif f["path"].endswith(".parquet"):
+                    rows = _parquet_rows(self.out / f["path"])
+                    if rows is not None and rows != f["rows"]:
+                        self.corrected.append(f"{f['path']}: rows {f['rows']} -> {rows}")
+                        f["rows"] = rows
         return bad

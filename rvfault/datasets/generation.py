@@ -343,7 +343,10 @@ def _generate(scenario, out: Path, jobs, backend, scheduler, state: DirectorySta
         note = (f"verified {n_files} recorded files ({n_bytes / 1e6:.1f} MB) in "
                 f"{time.perf_counter() - t_check:.1f} s: "
                 + (f"{sum(map(len, damaged.values()))} missing or damaged, simulated again"
-                   if damaged else "all match their records"))
+                   if damaged else "all match their records")
+                + (f"; {len(state.corrected)} record(s) of manifest.json disagreed with their "
+                   f"verified file and were corrected ({', '.join(state.corrected[:3])})"
+                   if state.corrected else ""))
         notes.append(note)
         _report(progress, Progress(0, 0, 0.0, note=note))
     records = state.records
@@ -436,6 +439,7 @@ def _generate(scenario, out: Path, jobs, backend, scheduler, state: DirectorySta
                             "with --resume: it verifies the shards and writes the manifest") \
             from None
     state.journal.unlink(missing_ok=True)
+    _check_readable(out)
     return GenerationSummary(
         out=str(out), n_runs=manifest["n_runs"],
         n_new_runs=sum(r["n_runs"] for r in results if r["batch"] not in damaged),
@@ -445,6 +449,20 @@ def _generate(scenario, out: Path, jobs, backend, scheduler, state: DirectorySta
         run_seconds=sum(r["run_seconds"] for r in results),
         peak_rss_bytes=max([r["peak_rss"] for r in results] + [0]),
         resimulated=resimulated, notes=notes, estimate=est.to_dict())
+
+
+def _check_readable(out: Path) -> None:
+    """Refuse to report success on a dataset the reader would refuse (issue 23): the
+    reader's counts and completeness checks on what was just written (every shard was
+    verified or written from its recorded bytes)."""
+    from .integrity import check_manifest
+
+    try:
+        check_manifest(out)
+    except DatasetError as exc:
+        raise DatasetError(exc.what, f"{exc.problem} (every shard is verified and "
+                           "manifest.json is written, but rvfault.load refuses the dataset)",
+                           exc.fix) from None
 
 
 def _commit(out: Path, lock: Lock, res: dict, records: dict, damaged: dict, journal: Path,
@@ -467,6 +485,10 @@ def _commit(out: Path, lock: Lock, res: dict, records: dict, damaged: dict, jour
                                    "rvfault version or the libraries changed, or the record "
                                    "was edited)", "restore the shard from a backup, or "
                                    "generate the dataset again into another --out")
+        # the bytes are those recorded (same SHA-256): their rows and size are authoritative,
+        # so a record whose rows or bytes were edited is corrected
+        records[b]["files"] = [dict(f, rows=got[f["path"]]["rows"],
+                                    bytes=got[f["path"]]["bytes"]) for f in records[b]["files"]]
         for p, (data, _) in sorted(res["files"].items()):
             if p in damaged[b]:
                 write_bytes(out / p, data)
