@@ -252,3 +252,38 @@ def test_an_edited_copy_of_a_scenario_value_in_the_manifest_is_refused(tiny_data
     assert err.count("\n") == 1 and f"manifest.json: {key}: is " in err and "edited" in err
     with pytest.raises(rvfault.errors.DatasetError, match=key):
         rvfault.load(ds, verify_checksums=False)
+
+
+# --------------------------------------------------------------------------- issue 23 item 4
+
+def test_write_card_keeps_a_user_edited_card_unless_overwrite(tiny_dataset, tmp_path, capsys):
+    import shutil
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    card = ds / "README.md"
+    generated = card.read_text()
+    # rvfault's own cards are replaced: generate's, then describe's (also once the dataset
+    # changed: a feature table added)
+    assert main(["describe", str(ds), "--write-card"]) == 0
+    described = card.read_text()
+    assert described != generated and "sha256 of the text above" in described.splitlines()[-1]
+    from rvfault.datasets.describe import _sealed
+
+    card.write_text(_sealed("a card describe wrote of an older state\n"))
+    assert main(["describe", str(ds), "--write-card"]) == 0
+    assert card.read_text() == described
+    capsys.readouterr()
+    # an edited card is kept, in one line naming the file and the option
+    card.write_text(card.read_text().replace("# rvfault dataset", "# my dataset"))
+    mine = card.read_bytes()
+    assert main(["describe", str(ds), "--write-card"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "README.md" in err and "--overwrite" in err
+    assert card.read_bytes() == mine
+    # the fix, followed
+    assert main(["describe", str(ds), "--write-card", "--overwrite"]) == 0
+    assert card.read_bytes() != mine and card.read_text() == described
+    capsys.readouterr()
+    assert main(["describe", str(ds), "--overwrite"]) == 2
+    assert "--write-card" in capsys.readouterr().err

@@ -194,29 +194,83 @@ def format_description(summary: dict) -> str:
     return head + "\n\n" + hub.summary_markdown(s)
 
 
+#: The last line of a card :func:`write_card` wrote: the SHA-256 of the text above it, by
+#: which rvfault recognises its own card (an edited card no longer matches it).
+_CARD_SEAL = "<!-- written by rvfault describe --write-card; sha256 of the text above: {} -->"
+
+
+def _sealed(text: str) -> str:
+    import hashlib
+
+    body = text if text.endswith("\n") else text + "\n"
+    return body + _CARD_SEAL.format(hashlib.sha256(body.encode("utf-8")).hexdigest()) + "\n"
+
+
+def _is_sealed(text: str) -> bool:
+    """Whether ``text`` is a card :func:`write_card` wrote, unedited since."""
+    body, _, last = text.rstrip("\n").rpartition("\n")
+    return bool(body) and _sealed(body + "\n") == text
+
+
 def card_for(path, summary: dict | None = None) -> str:
     """The dataset card of ``path`` as :func:`write_card` writes it (text, nothing written)."""
     from .reader import read_manifest
 
     root = Path(path)
     s = describe(root) if summary is None else summary
-    return card_text(read_manifest(root), description=s["description"],
-                     duration_s=s["record"]["duration_s"], speeds_rpm=(),
-                     input_torques_Nm=(), units_per_cell=0, channel_units={}, counts={},
-                     summary=s)
+    return _sealed(card_text(read_manifest(root), description=s["description"],
+                             duration_s=s["record"]["duration_s"], speeds_rpm=(),
+                             input_torques_Nm=(), units_per_cell=0, channel_units={},
+                             counts={}, summary=s))
 
 
-def write_card(path, summary: dict | None = None) -> Path:
+def _generated_card(root: Path) -> str | None:
+    """The card ``rvfault generate`` writes of the dataset's manifest (None if this rvfault
+    cannot parse its scenario)."""
+    from .generation import _card
+    from .integrity import _planned
+    from .reader import read_manifest
+
+    manifest = read_manifest(root)
+    plan = _planned(manifest)
+    return None if plan is None else _card(plan, manifest)
+
+
+def write_card(path, summary: dict | None = None, *, overwrite: bool = False) -> Path:
     """Rewrite the dataset card ``README.md`` of ``path`` from :func:`describe`.
 
     The card then holds the contact statistics of the runs table and, when a feature table is
     present, a ``features`` config. ``rvfault generate --resume`` recognises this card as
     rvfault's own while it describes the dataset as it is (it keeps it); a card someone edited
     it keeps too, with a note.
+
+    A ``README.md`` rvfault did not write, or one edited since (neither the card of
+    ``rvfault generate`` nor an unedited card of this function, which ends with a line
+    holding its SHA-256), is refused unless ``overwrite``.
+
+    Raises
+    ------
+    rvfault.errors.DatasetError
+        ``README.md`` is not rvfault's own card and ``overwrite`` is False.
     """
     from .._io import write_text
+    from .reader import _flag
 
+    overwrite = _flag("overwrite", overwrite)
     root = Path(path)
-    write_text(root / CARD_FILE, card_for(root, summary))
-    return root / CARD_FILE
-
+    text = card_for(root, summary)
+    dest = root / CARD_FILE
+    if not overwrite and (dest.exists() or dest.is_symlink()):
+        try:
+            old = dest.read_text(encoding="utf-8") if dest.is_file() else None
+        except (OSError, UnicodeDecodeError):
+            old = None
+        ours = old is not None and (old == text or _is_sealed(old)
+                                    or old == _generated_card(root))
+        if not ours:
+            raise DatasetError(str(dest), "is not a card rvfault wrote (edited since, or "
+                               "someone else's); refusing to replace it",
+                               "move it away (or keep it and skip --write-card), or pass "
+                               "--overwrite to replace it")
+    write_text(dest, text)
+    return dest
