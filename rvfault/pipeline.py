@@ -12,8 +12,10 @@ any directory after a plain ``pip install``.
 With ``resume=True`` the pipeline finishes an interrupted run and never touches what the user
 made: a feature table rvfault did not write (no rvfault record in its Parquet metadata) is
 refused, before any work, and so is a non-empty report directory that holds no rvfault
-report; a feature table computed from the same dataset with the same settings is kept as it
-is, and so is a report of that table with the same settings; a stale report is replaced file
+report, and a feature table rvfault wrote with other options than this run's (another
+``--window``, or ``rvfault features --overlap/--channels/--sets``: the message names the
+option); a feature table computed from the same dataset with the same settings is kept as it
+is (one of an older state of the dataset is replaced), and so is a report of that table with the same settings; a stale report is replaced file
 by file, only the files it recorded (:mod:`rvfault.learn.report`).
 
 Examples
@@ -30,7 +32,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import ScenarioError
+from .errors import DatasetError, ScenarioError
 
 __all__ = ["PipelineResult", "run", "shipped_scenarios", "resolve_scenario"]
 
@@ -140,6 +142,44 @@ def _features_current(table: Path, dataset: Path, window, sets) -> bool:
             and rec.get("sets") == list(sets))
 
 
+def _window_text(w: dict) -> str:
+    return f"{w.get('length', 0):g}{w.get('unit', 's')}"
+
+
+def _check_table_options(table: Path, window, scenario, sets) -> None:
+    """Refuse (before any work) a feature table that rvfault wrote with options other than
+    this run's: `rvfault features --window 0.25s` made it on purpose, and replacing it with
+    the default table would lose it (issue 23). A table of the same options but of an older
+    state of the dataset is rvfault's own and out of date: it is replaced."""
+    from .features.table import default_channels, table_record
+
+    rec = table_record(table)
+    if rec is None:
+        return                                    # check_output_file refused it already
+    want = {"length": window.length, "unit": window.unit, "overlap": window.overlap}
+    have = rec.get("window") if isinstance(rec.get("window"), dict) else {}
+    what = f"feature table {table}"
+    keep = "or move it away (or run into another --out) to have it replaced"
+    if (have.get("length"), have.get("unit")) != (want["length"], want["unit"]):
+        raise DatasetError(what, f"was made with --window {_window_text(have)}, this run's is "
+                           f"--window {_window_text(want)}; refusing to replace it",
+                           f"pass --window {_window_text(have)} to keep it, {keep}")
+    if have.get("overlap") != want["overlap"]:
+        raise DatasetError(what, f"was made with --overlap {have.get('overlap')} (rvfault "
+                           f"features), rvfault run uses {want['overlap']:g}; refusing to "
+                           "replace it", f"move it away (or run into another --out) to have "
+                           "it replaced, or keep it and benchmark it with rvfault benchmark "
+                           f"{table.parent}")
+    channels = list(default_channels({"channels": list(scenario.channels)}))
+    for key, mine in (("channels", channels), ("sets", list(sets))):
+        if rec.get(key) != mine:
+            raise DatasetError(what, f"was made with {key} {rec.get(key)} (rvfault features "
+                               f"--{key}), rvfault run uses {mine}; refusing to replace it",
+                               f"move it away (or run into another --out) to have it "
+                               f"replaced, or keep it and benchmark it with rvfault "
+                               f"benchmark {table.parent}")
+
+
 def _spec_key(spec: dict) -> dict:
     """A classifier spec as the report records it, without the file it came from."""
     return {k: v for k, v in spec.items() if k != "source"}
@@ -234,6 +274,7 @@ def run(scenario, out=None, *, jobs: int = 1, window="0.5s", full: bool = False,
         # refuse what rvfault must not replace before generating anything
         if table.exists() or table.is_symlink():
             check_output_file(table, overwrite=True, what="feature table")
+            _check_table_options(table, spec, sc, FEATURE_SETS)
         check_report_destination(report, overwrite=True)
     t0 = time.perf_counter()
     _say(progress, f"[1/3] generate {path}")

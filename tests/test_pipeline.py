@@ -78,6 +78,40 @@ def test_resume_refuses_a_hand_made_feature_table_before_any_work(done, tmp_path
     assert main(["run", str(sc), "--out", str(out), "--resume", "--window", "0.125s"]) == 2
 
 
+@pytest.mark.parametrize("option, fix", [({"window": "0.0625s"}, "--window 0.0625s"),
+                                         ({"window": "0.125s:0.5"}, "--overlap"),
+                                         ({"window": "0.125s", "channels": ["acc_housing_1"]},
+                                          "channels")])
+def test_resume_refuses_a_table_rvfault_made_with_other_options(done, tmp_path, monkeypatch,
+                                                                option, fix):
+    # issue 23 item 5: `run --resume` replaced a 0.25 s-window table of 96 windows with the
+    # default one without a word; only what rvfault wrote with this run's options is replaced
+    from rvfault.features.table import featurize
+
+    sc, out = _copy(done, tmp_path)
+    table = out / "features.parquet"
+    from rvfault.features.table import parse_window
+
+    option = dict(option)
+    if ":" in option["window"]:
+        length, overlap = option["window"].split(":")
+        option["window"] = parse_window(length, float(overlap))
+    featurize(out, overwrite=True, **option)
+    mine = table.read_bytes()
+    import rvfault.datasets.generation as G
+
+    real = G.generate
+    monkeypatch.setattr(G, "generate", lambda *a, **k: pytest.fail("generated anyway"))
+    with pytest.raises(DatasetError, match=fix) as e:
+        pipeline.run(sc, out, resume=True, **OPTIONS)
+    assert str(table) in str(e.value) and "refusing to replace it" in str(e.value)
+    assert table.read_bytes() == mine
+    if fix.startswith("--window"):               # the fix, followed: the table is kept
+        monkeypatch.setattr(G, "generate", real)
+        r = pipeline.run(sc, out, resume=True, **dict(OPTIONS, window=option["window"]))
+        assert "features" in r.reused and table.read_bytes() == mine and r.windows == 32
+
+
 def test_resume_replaces_a_stale_report_but_not_the_users_files(done, tmp_path):
     sc, out = _copy(done, tmp_path)
     rep = out / "report"
