@@ -227,13 +227,13 @@ def card_for(path, summary: dict | None = None) -> str:
 def _generated_card(root: Path) -> str | None:
     """The card ``rvfault generate`` writes of the dataset's manifest (None if this rvfault
     cannot parse its scenario)."""
-    from .generation import _card
     from .integrity import _planned
     from .reader import read_manifest
+    from .schema import scenario_card
 
     manifest = read_manifest(root)
     plan = _planned(manifest)
-    return None if plan is None else _card(plan, manifest)
+    return None if plan is None else scenario_card(plan, manifest)
 
 
 def write_card(path, summary: dict | None = None, *, overwrite: bool = False) -> Path:

@@ -514,23 +514,7 @@ def _one_run_per_unit(scenario):
 
 
 def _card(scenario, manifest: dict) -> str:
-    from ..rig.sensors import CHANNEL_UNITS
-
-    per_fault = len(scenario.speeds_rpm) * len(scenario.input_torques) * scenario.units_per_cell
-    counts = {}
-    for spec in scenario.faults:
-        key = (spec.label, spec.severity)
-        counts[key] = counts.get(key, 0) + per_fault
-    for f in manifest["failed_runs"]:
-        key = (f["label"], f["severity"])
-        counts[key] -= 1
-        if counts[key] == 0:
-            del counts[key]
-    return schema.card_text(manifest, description=scenario.description,
-                            duration_s=scenario.duration, speeds_rpm=scenario.speeds_rpm,
-                            input_torques_Nm=scenario.input_torques,
-                            units_per_cell=scenario.units_per_cell,
-                            channel_units=CHANNEL_UNITS, counts=counts)
+    return schema.scenario_card(scenario, manifest)
 
 
 def _write_card(scenario, out: Path, manifest: dict, previous: dict | None) -> str | None:

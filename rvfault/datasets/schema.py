@@ -394,6 +394,28 @@ def card_text(manifest: dict, *, description: str, duration_s: float, speeds_rpm
     return "\n".join(lines)
 
 
+def scenario_card(scenario, manifest: dict) -> str:
+    """The card ``rvfault generate`` writes: :func:`card_text` of the scenario's plan, the
+    failed runs of ``manifest`` removed from the counts."""
+    from ..rig.sensors import CHANNEL_UNITS
+
+    per_fault = len(scenario.speeds_rpm) * len(scenario.input_torques) * scenario.units_per_cell
+    counts = {}
+    for spec in scenario.faults:
+        key = (spec.label, spec.severity)
+        counts[key] = counts.get(key, 0) + per_fault
+    for f in manifest["failed_runs"]:
+        key = (f["label"], f["severity"])
+        counts[key] -= 1
+        if counts[key] == 0:
+            del counts[key]
+    return card_text(manifest, description=scenario.description,
+                     duration_s=scenario.duration, speeds_rpm=scenario.speeds_rpm,
+                     input_torques_Nm=scenario.input_torques,
+                     units_per_cell=scenario.units_per_cell,
+                     channel_units=CHANNEL_UNITS, counts=counts)
+
+
 def _runs_fields(manifest: dict) -> list:
     """(name, dtype) of every column of ``runs`` as the batch writer lays it out: the error
     sources (:data:`rvfault.dynamics.transmission_error.ERROR_SOURCES`) on each disc of the
