@@ -72,6 +72,14 @@ CASES = [
     ("simulate_contact", lambda: rvfault.simulate_contact(duration=-1), "duration"),
     ("simulate_contact", lambda: rvfault.simulate_contact(errors="typical", duration=0.01),
      "errors"),
+    # issue 23 item 7: these gave AttributeError / ValueError tracebacks
+    ("draw_unit", lambda: rvfault.draw_unit(None, "calibrated", DESIGN.geometry), "rng"),
+    ("draw_unit", lambda: rvfault.draw_unit(np.random.default_rng(1), "calibrated", None),
+     "geometry"),
+    ("simulate_contact", lambda: rvfault.simulate_contact(input_torque="x", duration=0.01),
+     "input_torque"),
+    ("simulate_contact", lambda: rvfault.simulate_contact(input_torque=[[1.0]], duration=0.01),
+     "input_torque"),
 ]
 
 #: load's arguments on a real dataset: (keyword arguments, argument named)
@@ -178,3 +186,58 @@ def test_a_request_beyond_the_array_limit_is_refused_before_allocating(call):
         call()
     _named(info.value, "duration")
     assert "GB limit" in info.value.problem
+
+
+def test_simulate_refuses_a_sampling_rate_beyond_the_memory_at_once():
+    # issue 23 item 7: fs = 1e9 ran 20 s into a MemoryError; the period maps are now sized first
+    import time
+
+    from rvfault.errors import ResourceError
+
+    t0 = time.perf_counter()
+    with pytest.raises(ResourceError) as info:
+        rvfault.simulate(DESIGN, OP, fs=1e9)
+    assert time.perf_counter() - t0 < 10
+    _named(info.value, "fs")
+    assert "lower fs" in info.value.fix
+
+
+def test_rig_draw_unit_checks_its_arguments():
+    from rvfault.rig.faults import FaultSpec, draw_unit
+
+    for kwargs, what in [(dict(rng=None), "rng"), (dict(spec="pin_hole"), "spec"),
+                         (dict(n_discs=0), "n_discs"), (dict(tolerance="1"), "tolerance")]:
+        args = dict(rng=np.random.default_rng(0), spec=FaultSpec())
+        args.update(kwargs)
+        with pytest.raises(ParameterError) as info:
+            draw_unit(**args)
+        _named(info.value, what)
+
+
+def test_loky_teardown_keyerror_is_silenced_only_for_a_killed_manager():
+    # issue 23 item 7: after the one-line disk-full error, loky's manager thread printed a
+    # KeyError traceback when the killed pool's work items were gone
+    import threading
+
+    from rvfault.datasets._workers import _quiet_loky_teardown
+
+    class _ExecutorManagerThread(threading.Thread):
+        def run(self):
+            raise KeyError(3)
+
+    seen = []
+    previous = threading.excepthook
+    try:
+        threading.excepthook = lambda args: seen.append(args.exc_type)   # what would print
+        _quiet_loky_teardown()
+        killed = _ExecutorManagerThread()
+        killed._rvfault_killed = True
+        killed.start()
+        killed.join()
+        assert seen == []
+        other = _ExecutorManagerThread()                  # not killed by rvfault: reported
+        other.start()
+        other.join()
+        assert seen == [KeyError]
+    finally:
+        threading.excepthook = previous

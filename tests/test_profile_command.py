@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from rvfault.cli import main
 
 
@@ -35,3 +37,34 @@ def test_profile_benchmark_names_a_constant_speed_dataset_as_such(tiny_dataset, 
     assert main(["profile-benchmark", str(tiny_dataset)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "not a profile dataset" in err
+
+
+# --------------------------------------------------------------------------- issue 23 item 7
+
+@pytest.mark.parametrize("argv, what", [
+    (["--window", "inf"], "--window"), (["--window", "nan"], "--window"),
+    (["--window", "-1"], "--window"), (["--window", "5"], "--window"),
+    (["--seeds", "-1"], "--seeds"), (["--seeds", "1", "1"], "--seeds"),
+])
+def test_bad_window_or_seeds_are_one_line_before_any_work(tiny_profile_dataset, capsys,
+                                                          monkeypatch, argv, what):
+    # --window inf gave an OverflowError, --seeds -1 a scikit-learn error after the features
+    from rvfault.features import angle_domain
+
+    monkeypatch.setattr(angle_domain, "profile_feature_table",
+                        lambda *a, **k: pytest.fail("computed the features anyway"))
+    assert main(["profile-benchmark", str(tiny_profile_dataset), *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"error: {what}: " in err and "; fix: " in err
+
+
+def test_a_window_no_phase_holds_names_one_that_works(tiny_profile_dataset, capsys):
+    # the fix names the longest window that fits; following it gives a benchmark
+    assert main(["profile-benchmark", str(tiny_profile_dataset), "--window", "0.69"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "move" in err
+    import re
+
+    w = re.search(r"give --window ([0-9.]+) or shorter", err).group(1)
+    assert main(["profile-benchmark", str(tiny_profile_dataset), "--window", w, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["windows"] > 0

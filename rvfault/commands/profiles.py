@@ -38,19 +38,41 @@ def run(args) -> int:
     from rvfault.learn.cross_profile import cross_profile_benchmark, format_table
     from rvfault.learn.splits import row_profiles
 
-    if args.window is not None and not args.window > 0:
-        raise ParameterError("--window", f"must be > 0 s, got {args.window}",
-                             "give a window length in seconds, e.g. 0.3")
+    from rvfault._checks import positive
+    from rvfault.datasets.integrity import _planned
+    from rvfault.datasets.reader import read_manifest
+
+    positive("--window", args.window, allow_none=True,
+             fix="give a window length in seconds, e.g. --window 0.3")
+    bad = [s for s in args.seeds if not 0 <= s < 2 ** 32]
+    if bad:
+        raise ParameterError("--seeds", f"must be whole numbers in [0, 2^32), got {bad[0]}",
+                             "pass e.g. --seeds 0 1 2")
+    if len(set(args.seeds)) != len(args.seeds):
+        raise ParameterError("--seeds", f"names a seed twice: {args.seeds}",
+                             "name each seed once, e.g. --seeds 0 1 2")
+    plan = _planned(read_manifest(args.dataset))
+    if args.window is not None and plan is not None and args.window > plan.duration:
+        raise ParameterError("--window", f"{args.window:g} s is longer than the records "
+                             f"({plan.duration:g} s)", f"give at most {plan.duration:g} s, "
+                             "e.g. --window 0.3")
     df = ad.profile_feature_table(
         args.dataset, channels=tuple(args.channels) if args.channels else ad.DEFAULT_CHANNELS,
         window_s=args.window or ad.DEFAULT_WINDOW_S)
     constant = args.constant
     if constant is None:
-        from rvfault.datasets.reader import read_runs
-
-        constant = ad.constant_speed_profiles(read_runs(args.dataset,
-                                                        verify_checksums=False)[1])
-    known = set(row_profiles(df))
+        constant = ad.constant_speed_profiles(read_manifest(args.dataset))
+    known = set(row_profiles(df)) if len(df) else set()
+    every = [m.name for m in plan.profiles] if plan is not None else sorted(known)
+    lost = [name for name in every if name not in known]
+    if lost and plan is not None:
+        w = args.window or ad.DEFAULT_WINDOW_S
+        longest = _longest_window(args.dataset, plan, lost)
+        raise ParameterError("--window", f"no window of {w:g} s fits in a moving phase of "
+                             f"profile(s) {', '.join(lost)}",
+                             f"give --window {longest:.3g} or shorter (the longest that fits "
+                             "a phase of each)" if longest > 0 else
+                             "give profiles with a moving phase inside the record")
     if not constant or not set(constant) < known:
         raise ParameterError("--constant", f"{constant} must be some, not all, of the "
                              f"dataset's profiles {sorted(known)}",
@@ -75,3 +97,29 @@ def run(args) -> int:
                         f"{constant}, mean of seeds {list(args.seeds)}\n" + format_table(mean)
          + "\n" + phases)
     return 0
+
+
+def _longest_window(dataset, plan, profiles) -> float:
+    """The longest window [s] (rounded down to 3 digits) that fits a moving phase of at least
+    one run of each of ``profiles`` (what :func:`profile_windows` needs for one window)."""
+    import math
+
+    from rvfault.datasets.reader import read_runs
+    from rvfault.features.angle_domain import profile_windows
+
+    runs = read_runs(dataset, verify_checksums=False)[0]      # verified by the feature table
+    motions = {m.name: m for m in plan.profiles}
+    fs, n = plan.fs, int(round(plan.duration * plan.fs))
+    best = {}
+    for name, t0 in zip(runs["profile"], runs["profile_time_s"]):
+        if name not in profiles:
+            continue
+        lo, hi = 1, n                       # profile_windows is monotonic in the window length
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            lo, hi = (mid, hi) if profile_windows(motions[name], float(t0), fs, n, mid) \
+                else (lo, mid - 1)
+        ok = bool(profile_windows(motions[name], float(t0), fs, n, lo))
+        best[name] = max(best.get(name, 0), lo if ok else 0)
+    w = min(best.get(p, 0) for p in profiles) / fs
+    return math.floor(w * 1000) / 1000 if w >= 1e-3 else w

@@ -79,6 +79,29 @@ class _NoSigint:
             signal.signal(signal.SIGINT, self.old)
 
 
+def _quiet_loky_teardown() -> None:
+    """Silence the one known traceback of loky's teardown (issue 23): after rvfault has
+    stopped a generation on an error of its own (a full disk) and killed the workers, loky's
+    executor manager thread may still look up a work item that the kill removed and print a
+    ``KeyError`` thread traceback under rvfault's one-line error. Only that exception of that
+    thread is dropped; every other thread exception reaches the previous hook."""
+    import threading
+
+    previous = threading.excepthook
+    if getattr(previous, "_rvfault", False):
+        return
+
+    def hook(args):
+        if (args.exc_type is KeyError and args.thread is not None
+                and type(args.thread).__name__ == "_ExecutorManagerThread"
+                and getattr(args.thread, "_rvfault_killed", False)):
+            return
+        previous(args)
+
+    hook._rvfault = True
+    threading.excepthook = hook
+
+
 def execute(fn, tasks, jobs: int, backend: str, scheduler):
     """Yield the results of the tasks as they finish (at most 2 per worker in flight)."""
     if backend == "dask":
@@ -113,6 +136,13 @@ def execute(fn, tasks, jobs: int, backend: str, scheduler):
                 yield res
         ok = True
     finally:
+        if not ok:
+            _quiet_loky_teardown()
+            manager = getattr(ex, "_executor_manager_thread", None)
+            if manager is not None:
+                manager._rvfault_killed = True
+            for fut in pending:
+                fut.cancel()
         ex.shutdown(wait=ok, kill_workers=not ok)
 
 

@@ -397,7 +397,9 @@ def _generate(scenario, out: Path, jobs, backend, scheduler, state: DirectorySta
     except ResourceError as exc:
         if getattr(exc, "errno", None) is not None:            # disk full while writing
             need = int((todo_runs - done) * est.disk_bytes / max(todo_runs, 1))
-            raise ResourceError(exc.what, f"disk full ({len(records)} of {n_batches} batches "
+            saved = sum(all((out / f["path"]).is_file() for f in r["files"])
+                        for b, r in records.items() if b not in damaged)
+            raise ResourceError(exc.what, f"disk full ({saved} of {n_batches} batches "
                                 f"are saved; about {need / 1e9:.3g} GB more are needed, "
                                 f"{free_bytes(out) / 1e9:.3g} GB free)",
                                 "free disk space, then run the same command with --resume: "

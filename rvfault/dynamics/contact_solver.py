@@ -286,7 +286,15 @@ def _check(duration, fs, substeps):
 
 def _batch(system, input_torque, errors):
     err = errors if isinstance(errors, ErrorArrays) else pack_errors(errors, system.geometry)
-    T = np.atleast_1d(np.asarray(input_torque, dtype=float))
+    try:
+        T = np.atleast_1d(np.asarray(input_torque, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError("input_torque", f"must be a number or an array of numbers [N·m], "
+                             f"got {input_torque!r}", "give T_in in N·m, e.g. "
+                             "input_torque=10.337") from None
+    if T.ndim != 1:
+        raise ParameterError("input_torque", f"must be a number or a 1-D array, got shape "
+                             f"{T.shape}", "give one load per unit, or one for all")
     if T.size == 1 and err.n_runs > 1:
         T = np.full(err.n_runs, float(T[0]))
     if err.n_runs == 1 and T.size > 1:

@@ -327,6 +327,12 @@ def simulate_problem(problem: Problem, duration: float = 1.0, fs: float = 20000.
     h = 1.0 / (N * m.mesh_hz)
     n_t = int(round(duration / h)) + 1
     n_periods = -(-n_t // N)
+    # before the period maps are built: N + 1 state maps of at least (2n)^2 values, and the
+    # output of every run (issue 23: fs = 1e9 ran out of memory after 20 s)
+    check_array_bytes("fs", (N + 1) * (2 * m.n_dof) ** 2 * 8,
+                      f"give a lower fs (the mesh period holds {N} steps at fs = {fs:g} Hz)")
+    check_array_bytes("duration", problem.n_runs * n_t * 2 * m.n_dof * np.dtype(dtype).itemsize,
+                      "simulate a shorter duration, a lower fs, or fewer runs per call")
     aug, Psi, _, _ = _maps(m, N)
     C, sizes = output_matrices(m, aug, np.arange(N) * h, groups, dof_idx)
     n_y = C.shape[1]

@@ -418,6 +418,15 @@ def draw_unit(rng: np.random.Generator, preset, geometry, fault="healthy",
     """
     from .local_faults import LOCAL_CLASSES, draw_local
 
+    if not isinstance(rng, np.random.Generator):
+        raise ParameterError("rng", f"must be a numpy.random.Generator, got {rng!r}",
+                             "pass e.g. numpy.random.default_rng(0) (or a child of the "
+                             "dataset's SeedSequence)")
+    if not all(hasattr(geometry, a) for a in ("n_pins", "cycloid_teeth", "n_cranks",
+                                               "n_discs", "pin_circle_radius")):
+        raise ParameterError("geometry", f"must be a reducer Geometry, got {geometry!r}",
+                             "pass e.g. rvfault.dynamics.parameters.reducer_example()"
+                             ".geometry")
     p = get_tolerances(preset)
     every = _faults(fault)
     local = tuple(c for c in every if c in LOCAL_CLASSES)

@@ -266,7 +266,17 @@ def draw_unit(rng: np.random.Generator, spec: FaultSpec = FaultSpec(), n_discs: 
     disc) whatever the fault, so a faulty unit and a healthy one from the same generator share
     their healthy sources.
     """
-    if not (math.isfinite(tolerance) and 0 <= tolerance <= max_severity(["pin_hole"])):
+    if not isinstance(rng, np.random.Generator):
+        raise ParameterError("rng", f"must be a numpy.random.Generator, got {rng!r}",
+                             "pass e.g. numpy.random.default_rng(0)")
+    if not isinstance(spec, FaultSpec):
+        raise ParameterError("spec", f"must be a FaultSpec, got {spec!r}",
+                             "pass e.g. FaultSpec('pin_hole', 3.0)")
+    if isinstance(n_discs, bool) or not isinstance(n_discs, (int, np.integer)) or n_discs < 1:
+        raise ParameterError("n_discs", f"must be a whole number >= 1, got {n_discs!r}",
+                             "pass e.g. n_discs=2")
+    if (isinstance(tolerance, bool) or not isinstance(tolerance, (int, float, np.floating))
+            or not (math.isfinite(tolerance) and 0 <= tolerance <= max_severity(["pin_hole"]))):
         raise ParameterError("tolerance", f"must lie in [0, {max_severity(['pin_hole']):.2f}], "
                              f"got {tolerance!r}", "give the healthy spread as a multiple of "
                              "the typical δ, e.g. 1.0")
