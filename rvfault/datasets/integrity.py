@@ -307,8 +307,6 @@ def check_manifest(path, manifest: dict | None = None, partial: bool = False) ->
         raise _manifest_error(mp, "n_runs_planned", f"records {planned} runs in "
                               f"{m['n_batches']} batches, its scenario plans "
                               f"{plan.n_runs} in {plan.n_batches}")
-    if plan is not None:
-        _check_against_plan(mp, m, plan)
     failed = {f["run_id"] for f in m["failed_runs"]}
     rows, listed = {}, {}
     batch_of = {shard_path(t, b): b for t in TABLES for b in range(m["n_batches"])}
@@ -349,6 +347,8 @@ def check_manifest(path, manifest: dict | None = None, partial: bool = False) ->
             batch_of_run[r] = b
         ids.append(got)
     run_ids = np.sort(np.concatenate(ids)) if ids else np.zeros(0, np.int64)
+    if plan is not None:           # after the counts, whose messages say more of an edit
+        _check_against_plan(mp, m, plan)
     if m["n_runs"] != len(run_ids):
         lost = sorted(set(range(m["n_batches"])) - set(batches))
         raise _manifest_error(mp, "n_runs", f"records {m['n_runs']} runs, the shards it lists "
