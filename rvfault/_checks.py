@@ -153,6 +153,14 @@ def refuse_unless_overwrite(path, overwrite: bool, *, what: str = "--out",
     return p
 
 
+def _read_only(path) -> bool:
+    """Whether ``path`` is on a file system mounted read-only (no permission fixes that)."""
+    try:
+        return bool(os.statvfs(path).f_flag & os.ST_RDONLY)
+    except (OSError, AttributeError):
+        return False
+
+
 def check_destination(path, *, what: str = "--out") -> int:
     """Check that ``path`` (file or directory, existing or not) can be created and written.
 
@@ -175,6 +183,10 @@ def check_destination(path, *, what: str = "--out") -> int:
         raise DatasetError(f"{what} {path}", f"{anc} is a regular file, not a directory",
                            "choose a path whose parents are directories")
     probe = anc if anc.is_dir() else anc.parent
+    if _read_only(probe):
+        raise DatasetError(f"{what} {path}", f"{probe} is on a read-only file system",
+                           "choose a directory on a writable file system, e.g. "
+                           "./datasets/NAME under your home directory")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise DatasetError(f"{what} {path}", f"permission denied: cannot write in {probe}",
                            "choose a directory you can write, or fix its permissions")

@@ -60,7 +60,8 @@ def os_error(path, exc: OSError) -> RVFaultError:
         err = DatasetError(str(path), "permission denied",
                            "choose a directory you can write, or fix its permissions")
     elif code == _errno.EROFS:
-        err = DatasetError(str(path), "read-only file system", "choose a writable directory")
+        err = DatasetError(str(path), "read-only file system",
+                           "choose a directory on a writable file system")
     elif code in (_errno.ENOTDIR, _errno.EEXIST, _errno.EISDIR):
         err = DatasetError(str(path), f"{exc.strerror or exc} (a file is in the way of a "
                            "directory or the reverse)", "choose another path")

@@ -432,6 +432,29 @@ def test_a_live_or_foreign_lock_is_refused_naming_the_file(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == [LOCK_FILE]     # nothing else created
 
 
+def test_a_read_only_file_system_is_named_as_such(tmp_path, monkeypatch, capsys):
+    # issue 23 item 8: a read-only mount was reported as "fix its permissions"
+    sc = scenario(tmp_path)
+    real = os.statvfs
+
+    class _RO:
+        def __init__(self, st):
+            self._st = st
+            self.f_flag = st.f_flag | os.ST_RDONLY
+
+        def __getattr__(self, name):
+            return getattr(self._st, name)
+
+    monkeypatch.setattr(os, "statvfs", lambda p: _RO(real(p)))
+    monkeypatch.setattr(os, "access", lambda p, mode: False)  # what a read-only mount answers
+    out = tmp_path / "ro" / "d"
+    assert cli("generate", sc, "--out", out) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "read-only file system" in err
+    assert "permissions" not in err and "writable file system" in err
+    assert not out.exists()
+
+
 def test_only_the_lock_holder_commits(tmp_path, monkeypatch):
     sc = scenario(tmp_path)
     out = tmp_path / "d"

@@ -158,6 +158,10 @@ def parse_profiles(c, doc: dict, names, ratio: float) -> tuple:
             if not isinstance(seg, dict):
                 c.fail(where, "must be an inline table", "write {kind = \"dwell\", ...}")
             kind = seg.get("kind")
+            if kind is None:
+                c.fail(f"{where}.kind", "missing: every segment names its kind",
+                       f"add kind = \"...\" with one of {', '.join(SEGMENT_KEYS)}, e.g. "
+                       "{kind = \"dwell\", duration_s = 0.2}")
             if kind not in SEGMENT_KEYS:
                 c.fail(f"{where}.kind", f"unknown kind {kind!r}",
                        f"use one of {', '.join(SEGMENT_KEYS)}")

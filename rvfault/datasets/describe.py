@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import DatasetError
 from . import hub
-from .schema import CARD_FILE, MANIFEST_FILE, TABLES, card_text
+from .schema import CARD_FILE, TABLES, card_text
 
 __all__ = ["describe", "format_description", "write_card", "card_for", "KEYPHASE_SCAN_BYTES",
            "FEATURE_TABLE"]
@@ -118,9 +118,6 @@ def describe(path, *, scan_keyphase: bool | None = None,
     from .reader import read_runs
 
     root = Path(path)
-    if not (root / MANIFEST_FILE).is_file():
-        raise DatasetError(str(root), f"no {MANIFEST_FILE}: not an rvfault dataset",
-                           "pass a directory written by `rvfault generate`")
     from .integrity import verify
     from .reader import read_manifest
 

@@ -59,10 +59,12 @@ def _root(path) -> Path:
 # --------------------------------------------------------------------------- manifest
 
 def _shard_fix(root: Path) -> str:
-    """Fix of a damaged shard: generation is deterministic, so resume re-creates its bytes."""
-    return ("restore it from a copy, or re-create it with rvfault generate SCENARIO --out "
-            f"{root} --resume (scenario text in manifest.json; generation is deterministic, so "
-            "the shard comes back with its recorded checksum)")
+    """Fix of a damaged shard: generation is deterministic, so resume re-creates its bytes
+    (unless a generator is writing the directory now: then waiting is the fix)."""
+    return _wait_fix(root, "restore it from a copy, or re-create it with rvfault generate "
+                     f"SCENARIO --out {root} --resume (scenario text in manifest.json; "
+                     "generation is deterministic, so the shard comes back with its recorded "
+                     "checksum)")
 
 
 def _manifest_error(p: Path, key: str, problem: str) -> DatasetError:
@@ -84,14 +86,7 @@ def read_manifest(path) -> dict:
     try:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
-        if any((root / t).is_dir() for t in TABLES):
-            raise DatasetError(str(p), "missing: the generation of this dataset did not finish",
-                               "finish it with rvfault generate SCENARIO --out "
-                               f"{root} --resume, with the scenario it was started with") \
-                from None
-        raise DatasetError(str(p), "missing: this is not an rvfault dataset directory",
-                           "give the directory written by rvfault generate SCENARIO --out DIR") \
-            from None
+        raise _no_manifest(root, p) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise DatasetError(str(p), f"unreadable ({exc})", _FIX_REGENERATE) from None
     try:
@@ -100,6 +95,56 @@ def read_manifest(path) -> dict:
         raise DatasetError(str(p), f"not valid JSON ({exc})", _FIX_REGENERATE) from None
     _check_structure(p, m)
     return m
+
+
+def _live_generator(root: Path):
+    """The pid of a generator that holds the directory's lock and still runs (None if none:
+    no lock, or the lock of a process that is gone)."""
+    from ._lock import Lock, lock_owner_alive
+
+    lock = Lock(root)
+    if not lock.path.exists():
+        return None
+    info = lock.read()
+    return info.get("pid", "?") if info and lock_owner_alive(info) is not False else None
+
+
+def _wait_fix(root: Path, fix: str) -> str:
+    """``fix``, or waiting for the generator when one is writing ``root`` now (its lock
+    refuses --resume until it ends)."""
+    pid = _live_generator(root)
+    if pid is None:
+        return fix
+    return (f"wait for the rvfault generate writing it now (pid {pid}) to finish, then read it "
+            f"again; if that process is not rvfault, delete {root / '.lock'}")
+
+
+def _no_manifest(root: Path, p: Path) -> DatasetError:
+    """Why a directory has no manifest.json, with the fix that works in that case."""
+    from ._journal import STATE_FILE
+
+    pid = _live_generator(root)
+    if pid is not None:
+        return DatasetError(str(root), f"is being generated now (pid {pid}): {MANIFEST_FILE} "
+                            "is written when the generation finishes", _wait_fix(root, ""))
+    if (root / STATE_FILE).is_file():
+        return DatasetError(str(p), "missing: the generation of this dataset did not finish",
+                            f"finish it with rvfault generate SCENARIO --out {root} --resume, "
+                            "with the scenario it was started with")
+    shards = [t for t in TABLES if (root / t).is_dir() and any((root / t).glob("part-*"))]
+    if shards:
+        return DatasetError(str(p), f"missing, and no generation journal either: the shards "
+                            f"({', '.join(shards)}) cannot be verified without it (it holds "
+                            "their checksums)", f"restore {MANIFEST_FILE} from a copy of the "
+                            "dataset; else generate the scenario again into a new directory: "
+                            "rvfault generate SCENARIO --out NEW_DIR (README.md names the "
+                            "scenario file and its SHA-256)")
+    if any((root / t).is_dir() for t in TABLES):
+        return DatasetError(str(p), "missing: a generation started here and wrote no shard",
+                            "generate into a new directory: rvfault generate SCENARIO --out "
+                            "NEW_DIR (this one holds no shard: removing it loses no data)")
+    return DatasetError(str(p), "missing: this is not an rvfault dataset directory",
+                        "give the directory written by rvfault generate SCENARIO --out DIR")
 
 
 def _check_structure(p: Path, m) -> None:
@@ -380,9 +425,10 @@ def check_manifest(path, manifest: dict | None = None, partial: bool = False) ->
                                "move them out of the dataset directory (they are never read), "
                                "or in Python pass partial=True to load the listed runs")
         raise DatasetError(str(root), _incomplete_problem(inv, planned),
-                           f"finish it with rvfault generate SCENARIO --out {root} --resume "
-                           "(scenario text in manifest.json), or in Python pass partial=True "
-                           f"to load the {len(run_ids)} runs that are there")
+                           _wait_fix(root, f"finish it with rvfault generate SCENARIO --out "
+                                     f"{root} --resume (scenario text in manifest.json), or "
+                                     f"in Python pass partial=True to load the "
+                                     f"{len(run_ids)} runs that are there"))
     return inv
 
 

@@ -89,7 +89,11 @@ def window_grid(n_record: int, fs: float, window: float | None, overlap: float =
         raise ParameterError("window", f"must be a length in seconds > 0, got {window!r}",
                              "pass e.g. window=0.5, or None for whole records")
     L = int(round(window * fs))
-    if L > n_record or L < 1:
+    if L < 2:
+        raise ParameterError("window", f"{window:g} s is {L} sample(s) at {fs:g} Hz",
+                             f"use a window of at least {2 / fs:.3g} s (two samples) and at "
+                             f"most {n_record / fs:.3g} s, e.g. window=0.5")
+    if L > n_record:
         raise ParameterError("window", f"{window:g} s is {L} samples, the records have "
                              f"{n_record}", f"use a window of at most {n_record / fs:.3g} s")
     hop = max(1, int(round(L * (1 - overlap))))

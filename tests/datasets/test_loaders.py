@@ -166,6 +166,17 @@ def test_bad_arguments_are_one_line_errors(tiny_dataset):
             WindowDataset(tiny_dataset, tensors=True)
 
 
+def test_a_window_under_two_samples_names_the_lengths_that_work(tiny_dataset):
+    # issue 23 item 8: window=1e-9 was told "at most 0.25 s", which 1e-9 already is
+    from rvfault.datasets.panel import to_numpy3d
+
+    with pytest.raises(ParameterError, match="^window: 1e-09 s is 0 sample") as e:
+        to_numpy3d(tiny_dataset, window=1e-9, channels=["acc_housing_1"])
+    assert "at least 0.000244 s" in e.value.fix
+    X, y, groups = to_numpy3d(tiny_dataset, window=0.000244, channels=["acc_housing_1"])
+    assert X.shape[-1] == 2
+
+
 def test_torch_tensors_and_a_dataloader_with_workers(tiny_dataset, windows):
     torch = pytest.importorskip("torch")
     ds = WindowDataset(tiny_dataset, window=WINDOW_S, overlap=OVERLAP, tensors=True)

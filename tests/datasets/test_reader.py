@@ -98,7 +98,13 @@ def test_missing_manifest(tmp_path):
     with pytest.raises(DatasetError, match="manifest.json: missing") as info:
         load(tmp_path)
     assert "--resume" not in str(info.value)
-    (tmp_path / "runs").mkdir()           # an interrupted generation: resume is the fix
+    (tmp_path / "runs").mkdir()           # a table directory but no shard, no journal:
+    with pytest.raises(DatasetError, match="wrote no shard") as info:   # resume refuses it
+        load(tmp_path)
+    assert "--resume" not in info.value.fix and "NEW_DIR" in info.value.fix
+    from rvfault.datasets._journal import STATE_FILE
+
+    (tmp_path / STATE_FILE).write_text("{}\n")   # an interrupted generation: resume is the fix
     with pytest.raises(DatasetError, match="did not finish.*--resume"):
         load(tmp_path)
 

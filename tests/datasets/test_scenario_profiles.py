@@ -122,3 +122,13 @@ def test_profile_tables_without_profiles_and_discontinuous_cycles_fail():
                        "{kind = \"constant\", speed_deg_s = 30.0, duration_s = 0.2}")
     with pytest.raises(ScenarioError, match="insert a ramp"):
         parse_scenario(bad)
+
+
+def test_a_segment_without_kind_says_it_is_missing_and_the_fix_parses():
+    # issue 23 item 8: "unknown kind None"
+    text = BASE.replace('{kind = "dwell", duration_s = 0.2}', '{duration_s = 0.2}')
+    with pytest.raises(ScenarioError, match=r"profile\.move\.segments\[1\]\.kind: missing") as e:
+        parse_scenario(text)
+    assert "None" not in str(e.value)
+    assert '{kind = "dwell", duration_s = 0.2}' in e.value.fix
+    assert parse_scenario(BASE).profiles[0].name == "move"      # the fix, followed
