@@ -46,7 +46,8 @@ import math
 
 from ..errors import ParameterError
 
-__all__ = ["parse_profiles", "SEGMENT_KEYS", "LOAD_KEYS", "MOTOR_KEYS"]
+__all__ = ["parse_profiles", "SEGMENT_KEYS", "LOAD_KEYS", "MOTOR_KEYS", "load_extremes",
+           "check_load_bounds", "PEAK_TORQUE_FACTOR", "MAX_INERTIA_RATIO"]
 
 _D = math.pi / 180.0
 #: Keys of each segment kind: scenario key -> (constructor argument, factor to SI).
@@ -171,6 +172,96 @@ def parse_profiles(c, doc: dict, names, ratio: float) -> tuple:
         prof = _build(c, f"{pre}segments", Sequence, {"segments": tuple(segs), "repeat": repeat})
         out.append(JointMotion(prof, load_objs[lname], motor, pname))
     return tuple(out)
+
+
+#: Largest peak joint torque of a profile, as a multiple of the reducer's rated output torque
+#: [-]: the bound of the constant-speed grid (``operating.loads`` <= 3); the RV-E catalogue
+#: allows 2.5x rated while starting and stopping and 5x momentarily (an emergency stop).
+PEAK_TORQUE_FACTOR = 3.0
+#: Largest ratio of the load inertia seen by the motor (link and payload inertia / i^2) to the
+#: rotor inertia [-]: servo makers rate a speed loop for 10-30x; above it the loop's bandwidth
+#: and the motor current are not what the [motor] table describes.
+MAX_INERTIA_RATIO = 30.0
+
+
+def load_extremes(motion, ratio: float) -> dict:
+    """The largest joint torque and inertia ratio of a profile run.
+
+    ``peak_joint_torque_Nm``: max over the profile of |T_L(t, θ, θ̇) + J(t) θ̈_out| [N·m],
+    the torque the reducer's output carries (gravity, friction, inertia, payload);
+    ``inertia_ratio``: max over t of ``J(t) / i²`` over the motor's rotor inertia [-].
+    """
+    import numpy as np
+
+    from ..dynamics.profiles import evaluate, pieces
+
+    P = pieces(motion.profile)
+    t = np.concatenate([np.linspace(0.0, P.end, 20001), P.t0])
+    k = evaluate(motion.profile, t)
+    from ..dynamics.drive import COULOMB_SMOOTHING, GRAVITY
+
+    L = motion.load
+    on = t >= L.payload_time
+    cos = np.cos(k.angle + L.angle_offset)
+    parts = {                                  # scenario key -> its torque [N·m]
+        "constant_Nm": np.full_like(t, L.constant),
+        "mass_kg": L.mass * L.arm * GRAVITY * cos,
+        "payload_kg": L.payload_mass * L.payload_arm * on * (GRAVITY * cos
+                                                             + L.payload_arm * k.acceleration),
+        "coulomb_Nm": L.coulomb * np.tanh(k.speed / COULOMB_SMOOTHING),
+        "viscous_Nm_s_per_rad": L.viscous * k.speed,
+        "link_inertia_kg_m2": L.link_inertia * k.acceleration,
+    }
+    torque = sum(parts.values())
+    i = int(np.argmax(np.abs(torque)))
+    return {"peak_joint_torque_Nm": float(abs(torque[i])),
+            "peak_key": max(parts, key=lambda q: abs(parts[q][i])),
+            "inertia_ratio": float(np.max(L.inertia(t)) / ratio ** 2
+                                   / motion.motor.rotor_inertia)}
+
+
+def check_load_bounds(c, motions, ratio: float, rated_input_torque: float,
+                      allow: bool, load_names: dict) -> dict:
+    """Refuse a profile whose joint load is beyond what the reducer and the motor are rated for
+    (:data:`PEAK_TORQUE_FACTOR` x the rated output torque, :data:`MAX_INERTIA_RATIO`), naming
+    the load key; ``allow`` (``operating.allow_overload = true``) accepts it. Returns the
+    extremes of each profile (the card states them)."""
+    rated_out = rated_input_torque * ratio
+    out = {}
+    for m in motions:
+        x = load_extremes(m, ratio)
+        out[m.name] = dict(x, rated_output_torque_Nm=rated_out)
+        if allow:
+            continue
+        lname = load_names.get(m.name, "<name>")
+        if x["inertia_ratio"] > MAX_INERTIA_RATIO:
+            key = ("payload_kg" if m.load.payload_mass * m.load.payload_arm ** 2
+                   > m.load.link_inertia else "link_inertia_kg_m2")
+            c.fail(f"load.{lname}.{key}", f"profile {m.name}: the motor sees "
+                   f"{x['inertia_ratio']:.4g} x its rotor inertia (J / i² over "
+                   f"motor.rotor_inertia_kg_m2; at most {MAX_INERTIA_RATIO:g} x)",
+                   f"lower link_inertia_kg_m2 + payload_kg·payload_arm_m² to at most "
+                   f"{_floor4(MAX_INERTIA_RATIO * m.motor.rotor_inertia * ratio ** 2):g} "
+                   "kg·m², "
+                   "raise motor.rotor_inertia_kg_m2, or set operating.allow_overload = true to "
+                   "simulate it anyway (the dataset card records it)")
+        if x["peak_joint_torque_Nm"] > PEAK_TORQUE_FACTOR * rated_out:
+            c.fail(f"load.{lname}.{x['peak_key']}", f"profile {m.name} loads the joint with up to "
+                   f"{x['peak_joint_torque_Nm']:.4g} N·m, {x['peak_joint_torque_Nm'] / rated_out:.3g}"
+                   f" x the reducer's rated {rated_out:.4g} N·m (at most {PEAK_TORQUE_FACTOR:g}"
+                   " x: the bound of operating.loads)",
+                   f"lower the load (mass_kg, arm_m, payload_kg, link_inertia_kg_m2, friction) "
+                   f"or the profile's acceleration, or set operating.allow_overload = true to "
+                   "simulate it anyway (the dataset card records it)")
+    return out
+
+
+def _floor4(x: float) -> float:
+    """``x`` rounded down to 4 significant digits (a bound that, written back, still holds)."""
+    if x <= 0:
+        return x
+    q = 10.0 ** (math.floor(math.log10(x)) - 3)
+    return math.floor(x / q) * q
 
 
 def peak_input_rpm(motion, ratio: float) -> float:

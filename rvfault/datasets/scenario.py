@@ -135,7 +135,8 @@ _TOP = {"name", "description", "model", "reducer", "seed", "faults", "operating"
 _TABLES = {
     "faults": {"classes", "severities", "combined", "healthy_tolerance", "tolerances",
                "local_sizes"},
-    "operating": {"speeds_rpm", "loads", "loads_Nm", "rated_torque_Nm", "profiles"},
+    "operating": {"speeds_rpm", "loads", "loads_Nm", "rated_torque_Nm", "profiles",
+                  "allow_overload"},
     "record": {"units_per_cell", "output_revolutions", "duration_s", "fs_hz", "mesh_harmonics",
                "channels", "snr_db", "solver_max_step_us", "liftoff_substeps"},
     "generation": {"batch_runs", "spectrum_max_hz"},
@@ -248,6 +249,7 @@ class Scenario:
     solver_max_step: float | None = None
     profiles: tuple = ()
     liftoff_substeps: int | None = None
+    allow_overload: bool = False
 
     @property
     def sha256(self) -> str:
@@ -367,10 +369,11 @@ class _Checker:
             "num": isinstance(v, (int, float)) and not isinstance(v, bool),
             "list": isinstance(v, list),
             "table": isinstance(v, dict),
+            "bool": isinstance(v, bool),
         }[kind]
         if not ok:
             names = {"str": "a string", "int": "an integer", "num": "a number", "list": "a list",
-                     "table": "a table"}
+                     "table": "a table", "bool": "true or false"}
             self.fail(full, f"must be {names[kind]}, got {type(v).__name__} {v!r}",
                       fix or f"write {full} as {names[kind]}")
         if kind == "num":
@@ -554,7 +557,14 @@ def parse_scenario(text: str, where: str = "<scenario>") -> Scenario:
     rated = c.get(o, "rated_torque_Nm", "num", "operating.",
                   default=float(get_preset(reducer).rated_input_torque),
                   check=lambda v: v > 0, fix="give the rated input torque in N·m (> 0)")
+    overload = c.get(o, "allow_overload", "bool", "operating.", default=False)
+    if "allow_overload" in o and not motions:
+        c.fail("operating.allow_overload", "applies to operating profiles only (loads bounds "
+               "the constant-speed grid)", "delete the key")
     if motions:
+        from ._profiles import check_load_bounds
+
+        check_load_bounds(c, motions, ratio, rated, overload, _load_names(doc, names))
         torques = (rated,)               # the reference of the profiles' load histories
     elif ("loads" in o) == ("loads_Nm" in o):
         c.fail("operating.loads", "give exactly one of loads (fraction of rated) and loads_Nm",
@@ -644,4 +654,10 @@ def parse_scenario(text: str, where: str = "<scenario>") -> Scenario:
                     snr_db=snr, batch_runs=batch, spectrum_max_hz=smax,
                     description=description, model=model, tolerances=tolerances,
                     solver_max_step=None if step_us is None else step_us * 1e-6,
-                    profiles=motions, liftoff_substeps=lift_sub)
+                    profiles=motions, liftoff_substeps=lift_sub, allow_overload=overload)
+
+
+def _load_names(doc: dict, names) -> dict:
+    """Profile name -> the name of its [load.<name>] table (checked by parse_profiles)."""
+    loads = list(doc.get("load", {}))
+    return {n: (doc["profile"][n].get("load") or loads[0]) for n in names}

@@ -132,3 +132,71 @@ def test_a_segment_without_kind_says_it_is_missing_and_the_fix_parses():
     assert "None" not in str(e.value)
     assert '{kind = "dwell", duration_s = 0.2}' in e.value.fix
     assert parse_scenario(BASE).profiles[0].name == "move"      # the fix, followed
+
+
+# --------------------------------------------------------------------------- issue 23 item 2
+
+@pytest.mark.parametrize("edit, key, fix", [
+    ("mass_kg = 10.0", "load.arm.mass_kg", "lower the load"),        # 1e6 kg: 547° of TE
+    ("link_inertia_kg_m2 = 1e12", "load.arm.link_inertia_kg_m2", "at most"),
+    ("payload_kg = 1e5\npayload_arm_m = 1.0", "load.arm.payload_kg", "at most"),
+    ("payload_kg = 2000.0\npayload_arm_m = 0.1", "load.arm.payload_kg", "lower the load"),
+])
+def test_a_joint_load_beyond_the_ratings_is_refused_naming_the_key(edit, key, fix):
+    text = BASE.replace("mass_kg = 10.0", edit.replace("mass_kg = 10.0", "mass_kg = 1e6")
+                        if edit.startswith("mass") else "mass_kg = 10.0\n" + edit)
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(text)
+    assert e.value.what.endswith(key) and fix in e.value.fix
+    assert "operating.allow_overload = true" in e.value.fix
+    # the fix, followed: allowed, and recorded on the scenario (the card states it)
+    allowed = text.replace('profiles = ["move"]', 'profiles = ["move"]\nallow_overload = true')
+    assert parse_scenario(allowed).allow_overload is True
+
+
+def test_the_inertia_fix_names_a_value_that_parses():
+    import re
+
+    text = BASE.replace("mass_kg = 10.0", "mass_kg = 10.0\nlink_inertia_kg_m2 = 1e3")
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(text)
+    most = float(re.search(r"to at most ([0-9.e+]+) kg", e.value.fix).group(1))
+    s = parse_scenario(text.replace("link_inertia_kg_m2 = 1e3", f"link_inertia_kg_m2 = {most}"))
+    assert s.allow_overload is False
+
+
+def test_the_shipped_profile_scenario_is_within_the_ratings():
+    from rvfault.datasets._profiles import (MAX_INERTIA_RATIO, PEAK_TORQUE_FACTOR,
+                                            load_extremes)
+
+    s = load_scenario(SCENARIOS / "robot_cycle.toml")
+    for m in s.profiles:
+        x = load_extremes(m, 81.0)
+        # 40 kg at 0.5 m: m g l = 196 N·m at most, plus inertia and friction torques
+        assert 150 < x["peak_joint_torque_Nm"] < PEAK_TORQUE_FACTOR * 412
+        assert x["inertia_ratio"] == pytest.approx(12.0 / 81 ** 2 / 1.2e-4)   # 15.2
+        assert x["inertia_ratio"] < MAX_INERTIA_RATIO
+
+
+def test_allow_overload_applies_to_profiles_only():
+    text = """
+name = "c"
+seed = 1
+model = "paper-linear"
+[faults]
+classes = ["healthy"]
+[operating]
+speeds_rpm = [1000.0]
+loads = [1.0]
+allow_overload = true
+[record]
+units_per_cell = 1
+duration_s = 0.25
+fs_hz = 8192.0
+"""
+    with pytest.raises(ScenarioError, match="operating.allow_overload: applies to operating "
+                                            "profiles only"):
+        parse_scenario(text)
+    with pytest.raises(ScenarioError, match="must be true or false"):
+        parse_scenario(BASE.replace('profiles = ["move"]', 'profiles = ["move"]\n'
+                                    'allow_overload = "yes"'))
