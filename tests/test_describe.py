@@ -287,3 +287,64 @@ def test_write_card_keeps_a_user_edited_card_unless_overwrite(tiny_dataset, tmp_
     capsys.readouterr()
     assert main(["describe", str(ds), "--overwrite"]) == 2
     assert "--write-card" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- issue 23 item 9
+
+def test_a_profile_dataset_is_not_shown_as_constant_speed(tiny_profile_dataset, tmp_path,
+                                                          capsys):
+    # before: --compare averaged every profile "at 1215 rpm", run titles gave the peak speed
+    # and "100 % load", and the card's resolution table was true of the cruise runs only
+    pytest.importorskip("matplotlib")
+    import pandas as pd
+
+    s = describe(tiny_profile_dataset, scan_keyphase=False)
+    rows = {q["profile"]: q for q in s["profiles"]["profiles"]}
+    assert rows["cruise"]["constant_speed"] and not rows["move"]["constant_speed"]
+    assert rows["move"]["input_rpm_min"] == pytest.approx(0.0, abs=1e-6)
+    # 20 kg at 0.4 m: m g l = 78.5 N·m; cruise starts at 20° and turns 63°: cos 20° of it
+    assert rows["cruise"]["peak_joint_torque_Nm"] == pytest.approx(78.45 * math.cos(
+        math.radians(20.0)), rel=2e-3)
+    text = format_description(s)
+    assert "## Operating profiles" in text and "| cruise | 0.7 | 1215 (constant) | 0 |" in text
+    assert "Rows: the constant-speed profile(s) cruise. The speed of move changes" in text
+    assert "By profile: cruise:" in text and "% rated:" not in text
+    runs = pd.read_parquet(tiny_profile_dataset / "runs")
+    move = int(runs.loc[runs["profile"] == "move", "run_id"].min())
+    info = _plot(capsys, tiny_profile_dataset, tmp_path, "--run", str(move))
+    assert "profile move (0–1215 rpm" in info["title"] and "% load" not in info["title"]
+    assert info["bands"] == 0 and info["profile"] == "move"
+    info = _plot(capsys, tiny_profile_dataset, tmp_path, "--compare", "healthy", "pin_hole")
+    assert info["profile"] == "cruise" and info["runs"] == [2, 2] and info["bands"] > 0
+    assert "in profile cruise (constant 1215 rpm" in info["title"]
+    info = _plot(capsys, tiny_profile_dataset, tmp_path, "--compare", "healthy", "pin_hole",
+                 "--profile", "move")
+    assert info["profile"] == "move" and info["runs"] == [2, 2] and info["bands"] == 0
+    assert main(["plot", str(tiny_profile_dataset), "--compare", "healthy", "pin_hole",
+                 "--speed", "1215", "--out", str(tmp_path / "x.png")]) == 2
+    assert "--profile" in capsys.readouterr().err
+
+
+def _plot(capsys, ds, tmp_path, *argv):
+    out = tmp_path / f"p{len(list(tmp_path.glob('*.png')))}.png"
+    assert main(["plot", str(ds), *argv, "--out", str(out), "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_an_allowed_overload_is_recorded_in_the_card():
+    from rvfault.datasets.scenario import parse_scenario
+
+    from conftest import TINY_PROFILE_SCENARIO
+
+    text = TINY_PROFILE_SCENARIO.replace("mass_kg = 20.0", "mass_kg = 2000.0").replace(
+        'profiles = ["cruise", "move"]', 'profiles = ["cruise", "move"]\nallow_overload = true')
+    sc = parse_scenario(text)
+    manifest = {"scenario_text": text, "scenario_file": "x.toml", "fs_hz": sc.fs, "name": "x",
+                "rvfault_version": "0", "schema_version": 1, "scenario_sha256": "0" * 64,
+                "root_seed": 3, "n_runs": 0, "n_runs_planned": 0, "channels": ["acc_housing_1"],
+                "model": "contact", "reducer": "rv81"}
+    s = hub.summarize(manifest, [], duration_s=0.85, channel_units={}, table_bytes={})
+    assert s["profiles"]["allow_overload"] is True
+    text = hub.summary_markdown(s)
+    assert "**Overload allowed**" in text and "operating.allow_overload = true" in text
+    assert "| cruise | 0.7 | 1215 (constant) | 0 | 7372 | 1789 % |" in text

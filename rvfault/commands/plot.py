@@ -39,6 +39,10 @@ def register(sub) -> None:
     p.add_argument("--speed", type=float, default=None, metavar="RPM",
                    help="--compare: the input speed whose runs are averaged (default the "
                         "lowest both classes have)")
+    p.add_argument("--profile", default=None, metavar="NAME",
+                   help="--compare on a profile dataset: the operating profile whose runs are "
+                        "averaged (default the first constant-speed profile both classes "
+                        "have)")
     p.add_argument("--fmax", type=float, default=None, metavar="HZ",
                    help="upper end of the frequency axis [Hz] (order: [orders])")
     p.add_argument("--out", default=None, metavar="FILE",
@@ -154,8 +158,14 @@ def _one_run(args) -> dict:
     x, fs, n = d.signals[0, 0], d.fs, d.signals.shape[-1]
     speed = float(r["speed_rpm"])
     unit = d.units[0]
+    prof = _profile_of(manifest, r)
+    condition = (f"profile {prof['profile']} ({_profile_text(prof)})" if prof else
+                 f"{speed:g} rpm, {100 * r['load_fraction']:g} % load")
     title = (f"{manifest['name']} run {args.run}: {r['label']} (severity {r['severity']:g}), "
-             f"unit {r['unit_id']}, {speed:g} rpm, {100 * r['load_fraction']:g} % load, {ch}")
+             f"unit {r['unit_id']}, {condition}, {ch}")
+    # a speed that changes within the record sweeps every line: bands in Hz would mark one
+    # instant's frequencies (the orders are speed-free)
+    sweeps = prof is not None and not prof["constant_speed"]
     pulses = np.array([])
     if kp:
         from rvfault.rig.sensors import pulse_times
@@ -170,6 +180,9 @@ def _one_run(args) -> dict:
         from rvfault.signal.spectra import amplitude_spectrum, envelope_spectrum, order_spectrum
 
         design, bands = _bands(manifest, speed, fs, n, FAMILIES[args.kind])
+        if sweeps and args.kind != "order":
+            bands = []
+            title += "\n(the speed varies: no characteristic bands in Hz; --kind order)"
         if args.kind == "spectrum":
             f, A = amplitude_spectrum(x, fs)
             fmax = args.fmax or _default_fmax([b for b in bands if b.family == "mesh"], fs)
@@ -205,7 +218,38 @@ def _one_run(args) -> dict:
     path, size = _save(fig, out, args.overwrite)
     return {"path": path, "bytes": size, "kind": args.kind, "run_id": args.run, "channel": ch,
             "label": str(r["label"]), "speed_rpm": speed, "bands": n_bands,
-            "keyphase_pulses": int(len(pulses)), "order_method": how, "title": title}
+            "keyphase_pulses": int(len(pulses)), "order_method": how, "title": title,
+            "profile": prof["profile"] if prof else None}
+
+
+def _profile_of(manifest, row):
+    """The card's facts of the run's operating profile (None at constant speed)."""
+    if "profile" not in row.index:
+        return None
+    from rvfault.datasets.hub import _profile_facts
+
+    facts = _profile_facts(manifest) or {"profiles": []}
+    for q in facts["profiles"]:
+        if q["profile"] == str(row["profile"]):
+            return q
+    return {"profile": str(row["profile"]), "constant_speed": False, "input_rpm_min": 0.0,
+            "input_rpm_max": float(row["speed_rpm"]), "reversals": 0,
+            "peak_joint_torque_Nm": float("nan"), "rated_output_torque_Nm": float("nan")}
+
+
+def _profile_text(q) -> str:
+    """A profile as a title states it: its speeds, reversals and peak joint torque."""
+    import math
+
+    speed = (f"constant {q['input_rpm_max']:.4g} rpm" if q["constant_speed"] else
+             f"{q['input_rpm_min']:.4g}–{q['input_rpm_max']:.4g} rpm"
+             + (f", {q['reversals']} reversal{'s' if q['reversals'] != 1 else ''}"
+                if q["reversals"] else ""))
+    tq = q["peak_joint_torque_Nm"]
+    if not math.isfinite(tq):
+        return speed
+    return (f"{speed}, joint torque up to {tq:.3g} N·m = "
+            f"{100 * tq / q['rated_output_torque_Nm']:.0f} % rated")
 
 
 def _encoder_orders(x, angle, fs):
@@ -234,6 +278,38 @@ def _encoder_orders(x, angle, fs):
     return order_spectrum(y, spr)
 
 
+def _compare_profile(args, manifest, by_id, c1, c2) -> dict:
+    """The profile whose runs ``--compare`` averages on a profile dataset (issue 23: all
+    profiles were averaged together under the peak speed)."""
+    from rvfault.datasets.hub import _profile_facts
+    from rvfault.errors import ParameterError
+
+    if args.speed is not None:
+        raise ParameterError("--speed", "a profile dataset's runs have no single speed",
+                             "choose the runs by --profile NAME instead")
+    order = [q["profile"] for q in (_profile_facts(manifest) or {"profiles": []})["profiles"]]
+    facts = {q["profile"]: q for q in (_profile_facts(manifest) or {"profiles": []})["profiles"]}
+    both = [p for p in (order or sorted(set(by_id["profile"])))
+            if {c1, c2} <= set(by_id.loc[by_id["profile"] == p, "label"])]
+    if args.profile is not None:
+        if args.profile not in both:
+            raise ParameterError("--profile", f"{c1} and {c2} are not both recorded in profile "
+                                 f"{args.profile!r}", f"choose one of {', '.join(both)}"
+                                 if both else "the two classes share no profile")
+        name = args.profile
+    elif both:
+        steady = [p for p in both if facts.get(p, {}).get("constant_speed")]
+        name = (steady or both)[0]
+    else:
+        raise ParameterError("--compare", f"{c1} and {c2} share no operating profile",
+                             "choose two classes recorded in one profile")
+    return facts.get(name) or {"profile": name, "constant_speed": False, "input_rpm_min": 0.0,
+                               "input_rpm_max": float(by_id.loc[by_id["profile"] == name,
+                                                                "speed_rpm"].max()),
+                               "reversals": 0, "peak_joint_torque_Nm": float("nan"),
+                               "rated_output_torque_Nm": float("nan")}
+
+
 def _compare(args) -> dict:
     import numpy as np
 
@@ -254,28 +330,46 @@ def _compare(args) -> dict:
     ch = _channel(args, manifest)
     f, A, ids = read_spectra(args.dataset, ch, verify_checksums=False)   # verified above
     by_id = runs.set_index("run_id").loc[ids]
-    common = sorted(set(by_id.loc[by_id["label"] == c1, "speed_rpm"])
-                    & set(by_id.loc[by_id["label"] == c2, "speed_rpm"]))
-    speed = args.speed if args.speed is not None else (common[0] if common else None)
-    if speed not in common:
-        raise ParameterError("--speed", f"{c1} and {c2} are not both recorded at {speed} rpm",
-                             f"choose one of {common} rpm" if common else
-                             "the two classes share no speed")
-    sel = [(by_id["label"].to_numpy() == c) & (by_id["speed_rpm"].to_numpy() == speed)
-           for c in (c1, c2)]
+    prof = None
+    if "profile" in by_id.columns:
+        prof = _compare_profile(args, manifest, by_id, c1, c2)
+        speed = float(prof["input_rpm_max"])
+        sel = [(by_id["label"].to_numpy() == c) & (by_id["profile"].to_numpy() == prof["profile"])
+               for c in (c1, c2)]
+    else:
+        if args.profile is not None:
+            raise ParameterError("--profile", "applies to profile datasets only (this one runs "
+                                 "at constant speeds)", "leave --profile out; choose a speed "
+                                 "with --speed")
+        common = sorted(set(by_id.loc[by_id["label"] == c1, "speed_rpm"])
+                        & set(by_id.loc[by_id["label"] == c2, "speed_rpm"]))
+        speed = args.speed if args.speed is not None else (common[0] if common else None)
+        if speed not in common:
+            raise ParameterError("--speed", f"{c1} and {c2} are not both recorded at {speed} "
+                                 "rpm", f"choose one of {common} rpm" if common else
+                                 "the two classes share no speed")
+        sel = [(by_id["label"].to_numpy() == c) & (by_id["speed_rpm"].to_numpy() == speed)
+               for c in (c1, c2)]
     m1, m2 = A[sel[0]].mean(axis=0), A[sel[1]].mean(axis=0)
     fs = float(manifest["fs_hz"])
     n = int(round(float(runs["duration_s"].iloc[0]) * fs))
     _, bands = _bands(manifest, speed, fs, n, FAMILIES["compare"])
     bands = [b for b in bands if b.high_hz <= f[-1]]
     fmax = args.fmax or _default_fmax([b for b in bands if b.family == "mesh"], f[-1])
+    where = f"at {speed:g} rpm"
+    if prof is not None:
+        where = f"in profile {prof['profile']} ({_profile_text(prof)})"
+        if not prof["constant_speed"]:
+            bands = []                        # the lines sweep: no band holds them
+            where += "; the speed varies: no characteristic bands"
     title = (f"{manifest['name']}: mean spectra of {c1} ({int(sel[0].sum())} runs) and {c2} "
-             f"({int(sel[1].sum())} runs) at {speed:g} rpm, {ch}")
+             f"({int(sel[1].sum())} runs) {where}, {ch}")
     fig = plots.plot_class_difference(f, m1, m2, (c1, c2), bands, fmax=fmax, title=title)
     out = args.out or f"{manifest['name']}_{c1}_vs_{c2}_{ch}.png"
     path, size = _save(fig, out, args.overwrite)
     return {"path": path, "bytes": size, "kind": "compare", "classes": [c1, c2],
             "runs": [int(sel[0].sum()), int(sel[1].sum())], "channel": ch,
             "speed_rpm": float(speed), "bands": len(bands), "title": title,
+            "profile": prof["profile"] if prof else None,
             "max_abs_difference_db": float(np.max(np.abs(20 * np.log10(
                 np.maximum(m2, 1e-30) / np.maximum(m1, 1e-30))[f <= fmax])))}

@@ -256,6 +256,38 @@ def check_load_bounds(c, motions, ratio: float, rated_input_torque: float,
     return out
 
 
+def profile_facts(scenario) -> dict | None:
+    """What the card says of each profile of a scenario (None at constant speed): duration,
+    input speed range, reversals, whether it holds one constant speed, the peak joint torque
+    against the rated one, the inertia ratio, and whether the scenario allows an overload."""
+    import numpy as np
+
+    from ..dynamics.profiles import Constant, evaluate, pieces
+
+    if not scenario.profiles:
+        return None
+    ratio = scenario.design().geometry.ratio
+    rows = []
+    for m in scenario.profiles:
+        P = pieces(m.profile)
+        t = np.concatenate([np.linspace(0.0, P.end, 20001), P.t0])
+        t.sort()
+        rpm = evaluate(m.profile, t).speed * ratio * 60 / (2 * math.pi)
+        moving = rpm[np.abs(rpm) > 1e-6 * max(np.abs(rpm).max(), 1e-30)]
+        segs = getattr(m.profile, "segments", ())
+        constant = (bool(segs) and all(isinstance(g, Constant) for g in segs)
+                    and len({g.speed for g in segs}) == 1)
+        x = load_extremes(m, ratio)
+        rows.append({"profile": m.name, "duration_s": float(P.end), "constant_speed": constant,
+                     "input_rpm_min": float(np.abs(rpm).min()),
+                     "input_rpm_max": float(np.abs(rpm).max()),
+                     "reversals": int(np.count_nonzero(np.diff(np.sign(moving)) != 0)),
+                     "peak_joint_torque_Nm": x["peak_joint_torque_Nm"],
+                     "rated_output_torque_Nm": float(scenario.rated_torque * ratio),
+                     "inertia_ratio": x["inertia_ratio"]})
+    return {"allow_overload": bool(scenario.allow_overload), "profiles": rows}
+
+
 def _floor4(x: float) -> float:
     """``x`` rounded down to 4 significant digits (a bound that, written back, still holds)."""
     if x <= 0:

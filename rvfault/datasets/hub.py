@@ -158,6 +158,9 @@ def runs_statistics(runs) -> dict:
                                  for lab in label_names(runs["label"])},
             "by_load": {f"{lf:g}": float(lifts[(runs["load_fraction"] == lf).to_numpy()].mean())
                         for lf in sorted(runs["load_fraction"].unique())},
+            # profile runs share the reference load_fraction 1: their loads are the profiles'
+            "by_profile": ({str(pr): float(lifts[(runs["profile"] == pr).to_numpy()].mean())
+                            for pr in sorted(runs["profile"].unique())} if profiles else None),
             "loaded_pins_min": _nanstat(runs[pmin].to_numpy(float), np.min) if pmin else None,
             "loaded_pins_mean_range": ([_nanstat(runs[pmean].to_numpy(float), np.min),
                                         _nanstat(runs[pmean].to_numpy(float), np.max)]
@@ -200,6 +203,10 @@ def summarize(manifest: dict, cells, *, duration_s: float, channel_units: dict,
     labels = label_names({c["label"] for c in cells})
     conditions = sorted({_condition(c) for c in cells}, key=lambda k: (k[2] or "", k[:2]))
     speeds = sorted({s for s, _, _ in conditions})
+    profiles = _profile_facts(manifest)
+    if profiles is not None:    # a record resolves lines at one speed: the constant profiles'
+        steady = {r["profile"] for r in profiles["profiles"] if r["constant_speed"]}
+        speeds = sorted({s for s, _, p in conditions if p in steady})
     reducer = manifest.get("reducer", "paper")
     tol = manifest.get("tolerances")
     return {
@@ -225,11 +232,28 @@ def summarize(manifest: dict, cells, *, duration_s: float, channel_units: dict,
                       "spectra": (c in spectra_channels) if spectra_channels is not None
                       else None} for c in manifest["channels"]],
         "resolution": record_resolution(reducer, speeds, duration_s, fs),
+        "profiles": profiles,
         "physics": physics, "runs_read": bool(runs_read),
         "bytes": {k: int(v) for k, v in table_bytes.items()},
         "bytes_total": int(sum(table_bytes.values())),
         "feature_table": feature_table,
     }
+
+
+def _profile_facts(manifest: dict):
+    """:func:`rvfault.datasets._profiles.profile_facts` of the manifest's scenario (None at
+    constant speed, or when this version cannot parse the scenario)."""
+    from ..errors import RVFaultError
+    from ._profiles import profile_facts
+    from .scenario import parse_scenario
+
+    text = manifest.get("scenario_text")
+    if not isinstance(text, str) or "profiles" not in text:
+        return None
+    try:
+        return profile_facts(parse_scenario(text, manifest.get("scenario_file", "")))
+    except (RVFaultError, ValueError, TypeError, KeyError):
+        return None
 
 
 def _failed_record(f: dict) -> dict:
@@ -325,10 +349,41 @@ def summary_markdown(s: dict) -> str:
     for c in s["channels"]:
         sp = "" if c["spectra"] is None else ("yes" if c["spectra"] else "no")
         lines.append(f"| {c['name']} | {c['unit']} | {sp} |")
+    prof = s.get("profiles")
+    if prof:
+        lines += ["", "## Operating profiles", "",
+                  "Each run follows one profile of the joint, commanded through the speed loop "
+                  "(input speeds at the motor; the joint torque is the load's gravity, "
+                  "friction and inertia torque at the reducer output).", "",
+                  "| profile | duration [s] | input speed [rpm] | reversals | peak joint torque "
+                  "[N·m] | of rated | load / rotor inertia |",
+                  "|---|---:|---:|---:|---:|---:|---:|"]
+        for q in prof["profiles"]:
+            sp = (f"{q['input_rpm_max']:.4g} (constant)" if q["constant_speed"] else
+                  f"{q['input_rpm_min']:.4g}–{q['input_rpm_max']:.4g}")
+            lines.append(f"| {q['profile']} | {q['duration_s']:.3g} | {sp} | {q['reversals']} | "
+                         f"{q['peak_joint_torque_Nm']:.4g} | "
+                         f"{100 * q['peak_joint_torque_Nm'] / q['rated_output_torque_Nm']:.0f} % | "
+                         f"{q['inertia_ratio']:.3g} |")
+        if prof["allow_overload"]:
+            lines += ["", "**Overload allowed** by the scenario (`operating.allow_overload = "
+                      "true`): a profile may load the joint beyond 3 × the rated torque or the "
+                      "motor beyond 30 × its rotor inertia, outside what the reducer and the "
+                      "drive are rated for."]
     lines += ["", "## What a record resolves", "",
               f"A record of {r['duration_s']:.4g} s has lines {1 / r['duration_s']:.4g} Hz "
               "apart. A sideband of the cycloid mesh is resolved when it lies outside its "
-              "carrier's band (1 % + 2 lines), as the feature table requires.", "",
+              "carrier's band (1 % + 2 lines), as the feature table requires.", ""]
+    if prof:
+        steady = [q["profile"] for q in prof["profiles"] if q["constant_speed"]]
+        varying = [q["profile"] for q in prof["profiles"] if not q["constant_speed"]]
+        lines += [("Rows: the constant-speed profile(s) " + ", ".join(steady) + "."
+                   if steady else "No profile holds one constant speed: no row.")
+                  + (" The speed of " + ", ".join(varying) + " changes within a record, so a "
+                     "line spreads over the band its frequency sweeps: order-track them "
+                     "(`rvfault plot --kind order`, the order features of `rvfault "
+                     "profile-benchmark`)." if varying else ""), ""]
+    lines += [
               "| speed [rpm] | f_H [Hz] | output revs / record | crank f_cr [Hz] | "
               "sidebands resolved | not resolved | pin-lobe gap [lines] |",
               "|---:|---:|---:|---:|---|---|---:|"]
@@ -370,8 +425,11 @@ def summary_markdown(s: dict) -> str:
         lines.append(f"A disc lifts off (no pin in contact) in {_pct(p['liftoff_runs_fraction'])}"
                      f" of the runs, for at most {_pct(p['liftoff_max'])} of a run's solver "
                      f"steps (mean over runs and discs {_pct(p['liftoff_mean'])}).")
-        lines.append("By load: " + ", ".join(f"{100 * float(k):g} % rated: {_pct(v)}"
-                                             for k, v in p["by_load"].items())
+        lines.append(("By profile: " + ", ".join(f"{k}: {_pct(v)}"
+                                                 for k, v in p["by_profile"].items())
+                      if p.get("by_profile") else
+                      "By load: " + ", ".join(f"{100 * float(k):g} % rated: {_pct(v)}"
+                                              for k, v in p["by_load"].items()))
                      + "; by class: " + ", ".join(f"{k} {_pct(v)}"
                                                   for k, v in p["liftoff_by_class"].items())
                      + ".")
