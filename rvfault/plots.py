@@ -28,7 +28,8 @@ import numpy as np
 from .errors import ParameterError
 
 __all__ = ["FAMILY_COLOURS", "plot_confusion", "plot_accuracy_vs_snr", "plot_spectrum_bands",
-           "plot_class_spectra", "plot_signal", "plot_class_difference", "save_figure"]
+           "plot_class_spectra", "plot_signal", "plot_class_difference", "smooth_db",
+           "save_figure"]
 
 #: Colour of each band family in spectrum plots.
 FAMILY_COLOURS = {"mesh": "tab:red", "sideband": "tab:orange", "error": "tab:green",
@@ -135,8 +136,42 @@ def plot_accuracy_vs_snr(curves, chance=None, ax=None, title="accuracy against S
     return fig
 
 
+def _label_bands(ax, bands, lo, hi, own=()):
+    """Write band names in the headroom above the curves, left to right, skipping a name that
+    would overlap the last one written (low frequencies crowd); the run's own bands first."""
+    from matplotlib.transforms import blended_transform_factory
+
+    width_px = max(ax.get_window_extent().width, 1.0) if ax.figure else 600.0
+    min_gap = (hi - lo) * 12.0 / width_px            # a 6.5-pt label and its box: ~12 px
+    trans = blended_transform_factory(ax.transData, ax.transAxes)
+    named = [b for b in bands if b.family in ("mesh", "fault", "custom", "error", "bearing")
+             and lo <= b.centre_hz <= hi]
+    # own bands win a crowded place, then mesh, then the rest
+    rank = {b.name: (0 if b.source in own else 1 if b.family == "mesh" else 2) for b in named}
+    placed = []
+    for b in sorted(named, key=lambda b: (rank[b.name], b.centre_hz)):
+        if any(abs(b.centre_hz - c) < min_gap for c in placed):
+            continue
+        placed.append(b.centre_hz)
+        colour = FAMILY_COLOURS.get(b.family, FAMILY_COLOURS["custom"])
+        ax.text(b.centre_hz, 0.985, b.name, rotation=90, fontsize=6.5, va="top", ha="center",
+                color=colour, transform=trans, clip_on=True,
+                fontweight="bold" if b.source in own else "normal",
+                bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 0.5})
+
+
+def _headroom(ax, bottom, top, db, labels):
+    """Y limits showing every value in [bottom, top] with room above for the band names."""
+    if not top > bottom:
+        return
+    span = top - bottom
+    lo = bottom - 0.05 * span if db else min(0.0, bottom - 0.05 * span)
+    ax.set_ylim(lo, top + (0.45 if labels else 0.05) * span)
+
+
 def plot_spectrum_bands(f, A, bands, ax=None, title=None, families=None, label_bands=True,
-                        fmax=None, db=False, xlabel="frequency [Hz]", ylabel=None):
+                        fmax=None, db=False, xlabel="frequency [Hz]", ylabel=None, own=(),
+                        extra=()):
     """An amplitude spectrum with characteristic bands shaded.
 
     Parameters
@@ -152,14 +187,21 @@ def plot_spectrum_bands(f, A, bands, ax=None, title=None, families=None, label_b
     families : sequence of str, optional
         Keep only these band families.
     label_bands : bool
-        Write the names of mesh and fault bands (sidebands and bearings would crowd).
+        Write the names of mesh and fault bands (sidebands would crowd), in the headroom above
+        the curves, skipping names that would overlap.
     fmax : float, optional
         Upper limit of the frequency axis [Hz] (default: the highest band or ``f[-1]``).
     db : bool
-        Plot ``20 log10(A)``.
+        Plot ``20 log10(A)`` (dB re 1 signal unit).
     xlabel, ylabel : str, optional
         Axis labels (an order spectrum passes its order axis; ``ylabel`` default
         ``amplitude`` or ``amplitude [dB]``).
+    own : sequence of str
+        Band sources (``Band.source``) set apart: hatched, and their names in bold (the fault
+        bands of the run's own class).
+    extra : sequence of array_like
+        Further curves on the same axis (same length as ``f``, in the unit of the plot): the
+        vertical scale holds them too, so that no peak is clipped.
 
     Returns
     -------
@@ -183,34 +225,39 @@ def plot_spectrum_bands(f, A, bands, ax=None, title=None, families=None, label_b
     y = 20 * np.log10(np.maximum(A, np.finfo(float).tiny)) if db else A
     ax.plot(f, y, color="k", lw=0.7)
     bands = [b for b in bands if families is None or b.family in families]
+    own = set(own)
     seen = set()
     hi = fmax if fmax is not None else (max((b.high_hz for b in bands), default=f[-1])
                                         * 1.05 if bands else f[-1])
     lo, hi = (f[0], min(hi, f[-1])) if f.size else (0.0, hi)
     # the vertical scale of what is shown (a housing mode above fmax must not flatten it)
-    shown = y[(f >= lo) & (f <= hi) & np.isfinite(y)] if y.size else y
+    inside = (f >= lo) & (f <= hi)
+    shown = np.concatenate([y[inside]] + [np.asarray(e, float)[inside] for e in extra]) \
+        if y.size else y
+    shown = shown[np.isfinite(shown)]
     top = float(shown.max()) if shown.size else 1.0
     bottom = float(shown.min()) if shown.size else 0.0
     for b in bands:
         if b.high_hz < lo or b.low_hz > hi:
             continue
         colour = FAMILY_COLOURS.get(b.family, FAMILY_COLOURS["custom"])
-        ax.axvspan(b.low_hz, b.high_hz, color=colour, alpha=0.25, lw=0,
-                   label=b.family if b.family not in seen else None)
-        seen.add(b.family)
-        if label_bands and b.family in ("mesh", "fault", "custom", "error"):
-            ax.text(b.centre_hz, top, b.name, rotation=90, fontsize=5, va="top", ha="right",
-                    color=colour)
+        mine = b.source in own
+        key = f"{b.family} (this class)" if mine else b.family
+        ax.axvspan(b.low_hz, b.high_hz, color=colour, alpha=0.35 if mine else 0.2, lw=0,
+                   hatch="////" if mine else None, label=key if key not in seen else None)
+        seen.add(key)
     ax.set_xlim(lo, hi)
-    if shown.size and top > bottom:
-        pad = 0.05 * (top - bottom)
-        ax.set_ylim(bottom - pad if db else min(0.0, bottom - pad), top + pad)
+    if shown.size:
+        _headroom(ax, bottom, top, db, label_bands and bool(bands))
+    if label_bands and bands:
+        _label_bands(ax, bands, lo, hi, own)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel or ("amplitude [dB]" if db else "amplitude"))
-    if seen:
-        ax.legend(fontsize=6, loc="upper left")
+    if seen:                         # outside the axes: never over the curves or the names
+        ax.legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(1.005, 1.0),
+                  borderaxespad=0.0, frameon=False)
     if title:
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title, fontsize=8.5, wrap=True)
     return fig
 
 
@@ -289,8 +336,28 @@ def plot_signal(t, x, ax=None, title=None, ylabel="value", marks=(), mark_label=
     return fig
 
 
+def smooth_db(y, bins: int):
+    """A centred moving average of ``y`` over ``bins`` lines (odd; the ends use the lines
+    there are), for a difference in dB whose line-to-line scatter would hide its trend.
+
+    Examples
+    --------
+    >>> smooth_db(np.array([0.0, 3.0, 0.0, 3.0, 0.0]), 3).round(2).tolist()
+    [1.5, 1.0, 2.0, 1.0, 1.5]
+    """
+    y = np.asarray(y, float)
+    bins = max(1, int(bins) | 1)
+    if bins == 1 or y.size == 0:
+        return y.copy()
+    k = np.ones(bins)
+    num = np.convolve(np.nan_to_num(y), k, mode="same")
+    den = np.convolve(np.isfinite(y).astype(float), k, mode="same")
+    return num / np.maximum(den, 1.0)
+
+
 def plot_class_difference(f, A1, A2, labels, bands, families=None, fmax=None, title=None,
-                          ylabel="amplitude [dB]"):
+                          ylabel="amplitude [dB]", units1=None, units2=None, smooth_bins=1,
+                          own=()):
     """Mean spectra of two classes in dB (top) and their difference (bottom), bands on both.
 
     Parameters
@@ -305,7 +372,16 @@ def plot_class_difference(f, A1, A2, labels, bands, families=None, fmax=None, ti
         See :func:`plot_spectrum_bands`.
     title : str, optional
     ylabel : str
-        Label of the top panel.
+        Label of the top panel (state the dB reference, e.g. ``"amplitude [dB re 1 rad]"``).
+    units1, units2 : array_like (n_units, n_bins), optional
+        The mean spectrum of each unit of each class: the bottom panel then shades the spread
+        of the units of class 2 about class 1 (their smallest to largest difference) and, in
+        grey, the spread of the units of class 1 about their own mean (what unit-to-unit
+        scatter alone gives).
+    smooth_bins : int
+        The difference is averaged over this many lines (odd; :func:`smooth_db`).
+    own : sequence of str
+        Band sources set apart (see :func:`plot_spectrum_bands`).
 
     Returns
     -------
@@ -327,19 +403,43 @@ def plot_class_difference(f, A1, A2, labels, bands, families=None, fmax=None, ti
         raise ParameterError("f, A1, A2", f"must be 1-D of equal length, got {f.shape}, "
                              f"{A1.shape} and {A2.shape}", "pass one mean spectrum per class")
     tiny = np.finfo(float).tiny
-    d2 = 20 * np.log10(np.maximum(A2, tiny))
-    fig = Figure(figsize=(8.0, 5.0), layout="constrained")
+
+    def db(a):
+        return 20 * np.log10(np.maximum(np.asarray(a, float), tiny))
+
+    d1, d2 = db(A1), db(A2)
+    fig = Figure(figsize=(8.0, 5.2), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
     plot_spectrum_bands(f, A1, bands, ax=top, families=families, fmax=fmax, db=True,
-                        ylabel=ylabel)
+                        ylabel=ylabel, own=own, extra=[d2])
     top.get_lines()[0].set(color="tab:blue", label=str(labels[0]))
     top.plot(f, d2, color="tab:red", lw=0.7, label=str(labels[1]))
-    top.legend(fontsize=6, loc="upper left", ncol=2)
+    handles, names = top.get_legend_handles_labels()
+    top.legend(handles, names, fontsize=6.5, loc="upper left", bbox_to_anchor=(1.005, 1.0),
+               borderaxespad=0.0, frameon=False)
     top.set_xlabel("")
-    plot_spectrum_bands(f, A2 / np.maximum(A1, tiny), bands, ax=bottom, families=families,
-                        fmax=fmax, db=True, label_bands=False,
+    diff = smooth_db(d2 - d1, smooth_bins)
+    spread = []
+    if units2 is not None and len(units2):
+        du = np.array([smooth_db(db(u) - d1, smooth_bins) for u in np.asarray(units2)])
+        spread.append((du.min(axis=0), du.max(axis=0), "tab:red",
+                       f"units of {labels[1]} ({len(du)}): range"))
+    if units1 is not None and len(units1) > 1:
+        du = np.array([smooth_db(db(u) - d1, smooth_bins) for u in np.asarray(units1)])
+        spread.append((du.min(axis=0), du.max(axis=0), "0.5",
+                       f"units of {labels[0]} ({len(du)}) about their mean"))
+    extra = [e for lo_, hi_, _, _ in spread for e in (lo_, hi_)]
+    smooth = f", smoothed over {max(1, int(smooth_bins) | 1)} lines" if smooth_bins > 1 else ""
+    plot_spectrum_bands(f, 10 ** (diff / 20), bands, ax=bottom, families=families,
+                        fmax=fmax, db=True, label_bands=False, own=own, extra=extra,
                         ylabel=f"{labels[1]} − {labels[0]} [dB]")
+    bottom.get_lines()[0].set(label=f"difference of the class means{smooth}")
+    for lo_, hi_, colour, name in spread:
+        bottom.fill_between(f, lo_, hi_, color=colour, alpha=0.2, lw=0, label=name)
     bottom.axhline(0.0, color="k", lw=0.5, ls=":")
+    handles, names = bottom.get_legend_handles_labels()
+    bottom.legend(handles, names, fontsize=6.5, loc="upper left", bbox_to_anchor=(1.005, 1.0),
+                  borderaxespad=0.0, frameon=False)
     if title:
-        top.set_title(title, fontsize=9)
+        top.set_title(title, fontsize=8.5, wrap=True)
     return fig

@@ -100,16 +100,20 @@ def test_resume_refuses_a_table_rvfault_made_with_other_options(done, tmp_path, 
     mine = table.read_bytes()
     import rvfault.datasets.generation as G
 
-    real = G.generate
     monkeypatch.setattr(G, "generate", lambda *a, **k: pytest.fail("generated anyway"))
     with pytest.raises(DatasetError, match=fix) as e:
         pipeline.run(sc, out, resume=True, **OPTIONS)
     assert str(table) in str(e.value) and "refusing to replace it" in str(e.value)
     assert table.read_bytes() == mine
     if fix.startswith("--window"):               # the fix, followed: the table is kept
-        monkeypatch.setattr(G, "generate", real)
-        r = pipeline.run(sc, out, resume=True, **dict(OPTIONS, window=option["window"]))
-        assert "features" in r.reused and table.read_bytes() == mine and r.windows == 32
+        # (what pipeline.run checks before and after generating; the whole run with its
+        # benchmark is test_resume_of_a_complete_run_keeps_everything's)
+        from rvfault.datasets.scenario import load_scenario
+        from rvfault.features.schema import FEATURE_SETS
+
+        w = parse_window("0.0625s")
+        pipeline._check_table_options(table, w, load_scenario(sc), FEATURE_SETS)
+        assert pipeline._features_current(table, out, w, FEATURE_SETS)
 
 
 def test_resume_replaces_a_stale_report_but_not_the_users_files(done, tmp_path):

@@ -133,3 +133,44 @@ def test_plot_of_a_run_outside_the_damaged_shard_is_drawn(tiny_dataset, tmp_path
     _flip_a_bit(ds / "signals" / "part-00001.parquet")
     info = plot(capsys, str(ds), "--run", "0", "--kind", "time", "--out", str(tmp_path / "a.png"))
     assert info["run_id"] == 0
+
+
+# --------------------------------------------------------------------------- issue 23: pictures
+
+def test_default_out_is_the_datasets_plots_folder(tiny_dataset, tmp_path, capsys, monkeypatch):
+    import shutil
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    assert main(["plot", str(ds), "--run", "1", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["path"] == str(ds / "plots" / "tiny_run1_acc_housing_1_spectrum.png")
+    assert not any(cwd.iterdir())
+    assert main(["plot", str(ds), "--compare", "healthy", "cycloid_runout", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["path"] == str(ds / "plots" / "tiny_healthy_vs_cycloid_runout_acc_housing_1.png")
+    assert info["units"] == [2, 2] and info["smoothed_lines"] >= 3
+    # the dataset is still what the reader accepts and its card describes (plots/ not counted)
+    import rvfault
+    from rvfault.datasets.describe import describe
+
+    assert len(rvfault.load(ds).runs) == 8
+    assert describe(ds)["bytes"] == describe(tiny_dataset)["bytes"]
+
+
+def test_only_the_plotted_classes_fault_bands_are_marked():
+    from rvfault.commands.plot import _class_sources, _for_classes
+    from rvfault.signal.bands import Band
+
+    bands = [Band("cycloid_mesh_h1", 325.5, 3.0, "mesh", "cycloid_mesh"),
+             Band("pin_fault_h1", 8.0, 0.5, "fault", "pin_fault"),
+             Band("sun_tooth_fault_h1", 49.0, 0.5, "fault", "sun_tooth_fault"),
+             Band("crank_bearing_bpfo_h1", 90.0, 0.5, "bearing", "crank_bearing_bpfo")]
+    kept, own = _for_classes(bands, ["healthy", "pin_hole"])
+    assert [b.name for b in kept] == ["cycloid_mesh_h1", "pin_fault_h1"] and own == {"pin_fault"}
+    kept, own = _for_classes(bands, ["healthy", "cycloid_runout"])
+    assert [b.name for b in kept] == ["cycloid_mesh_h1"] and own == set()
+    assert _class_sources("pin_hole+crank_bearing_outer") == ("pin_fault", "crank_bearing_bpfo")

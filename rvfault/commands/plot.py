@@ -22,6 +22,14 @@ KINDS = ("time", "spectrum", "order", "envelope")
 FAMILIES = {"spectrum": ("mesh", "sideband", "fault"), "order": ("mesh", "sideband", "fault"),
             "envelope": ("error", "fault"), "compare": ("mesh", "sideband", "fault")}
 SIDEBAND_MODULATORS = ("crank",)
+#: The fault bands (``Band.source``) at the characteristic frequency of each class: the pin
+#: pass rate of a pin-hole error (z_g f_H, its line family), the lobe rate of a cycloid pitch
+#: error, and the band of each local class (:data:`rvfault.dynamics.local_faults.BANDS`); the
+#: large-period classes (runouts, carrier holes) modulate at f_H, which no record resolves.
+CLASS_BANDS = {"pin_hole": ("pin_fault",), "cycloid_pitch": ("cycloid_lobe_fault",),
+               "cycloid_runout": (), "carrier_hole": (), "bearing_runout": (), "healthy": ()}
+#: Folder of a dataset that holds the plots written without --out (never read as data).
+PLOTS_DIR = "plots"
 
 
 def register(sub) -> None:
@@ -46,8 +54,8 @@ def register(sub) -> None:
     p.add_argument("--fmax", type=float, default=None, metavar="HZ",
                    help="upper end of the frequency axis [Hz] (order: [orders])")
     p.add_argument("--out", default=None, metavar="FILE",
-                   help="PNG to write (default <name>_run<N>_<channel>_<kind>.png or "
-                        "<name>_<CLASS1>_vs_<CLASS2>_<channel>.png here)")
+                   help="PNG to write (default DIR/plots/<name>_run<N>_<channel>_<kind>.png "
+                        "or DIR/plots/<name>_<CLASS1>_vs_<CLASS2>_<channel>.png)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace an existing --out file (default: refuse it)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -87,6 +95,29 @@ def _bands(manifest, speed_rpm, fs, n, families):
     return design, characteristic_bands(design.geometry, rpm_to_rad_s(speed_rpm), fs=fs, n=n,
                                         fmax=fs / 2, families=families,
                                         modulators=SIDEBAND_MODULATORS)
+
+
+def _class_sources(label: str) -> tuple:
+    """The fault band sources of a label (a combined label: those of each of its classes)."""
+    from rvfault.dynamics.local_faults import BANDS
+
+    out = []
+    for c in str(label).split("+"):
+        out += list(CLASS_BANDS.get(c, (BANDS[c],) if c in BANDS else ()))
+    return tuple(dict.fromkeys(out))
+
+
+def _for_classes(bands, labels):
+    """Bands of the mesh and sideband families, and the fault/bearing bands of ``labels``
+    only (another class's bands would suggest lines that are not there)."""
+    own = {src for lab in labels for src in _class_sources(lab)}
+    return [b for b in bands if b.family not in ("fault", "bearing") or b.source in own], own
+
+
+def _default_out(args, name: str):
+    from pathlib import Path
+
+    return Path(args.dataset) / PLOTS_DIR / name
 
 
 def _default_fmax(bands, fs):
@@ -180,19 +211,21 @@ def _one_run(args) -> dict:
         from rvfault.signal.spectra import amplitude_spectrum, envelope_spectrum, order_spectrum
 
         design, bands = _bands(manifest, speed, fs, n, FAMILIES[args.kind])
+        bands, own = _for_classes(bands, [r["label"]])
         if sweeps and args.kind != "order":
             bands = []
             title += "\n(the speed varies: no characteristic bands in Hz; --kind order)"
         if args.kind == "spectrum":
             f, A = amplitude_spectrum(x, fs)
             fmax = args.fmax or _default_fmax([b for b in bands if b.family == "mesh"], fs)
-            fig = plots.plot_spectrum_bands(f, A, bands, title=title, fmax=fmax,
+            fig = plots.plot_spectrum_bands(f, A, bands, title=title, fmax=fmax, own=own,
                                             ylabel=f"amplitude [{unit}]")
         elif args.kind == "envelope":
             f, A = envelope_spectrum(x, fs)
             fmax = args.fmax or _default_fmax(bands, fs)
             fig = plots.plot_spectrum_bands(f, A, bands, title=title + " (envelope)",
-                                            fmax=fmax, ylabel=f"envelope amplitude [{unit}]")
+                                            fmax=fmax, own=own,
+                                            ylabel=f"envelope amplitude [{unit}]")
         else:
             ratio = design.geometry.ratio
             f_out = float(r["input_speed_rad_s"]) / (2 * np.pi) / ratio
@@ -212,9 +245,9 @@ def _one_run(args) -> dict:
                                               np.inf)
             fig = plots.plot_spectrum_bands(f, A, bands, title=f"{title}\n({how})", fmax=fmax,
                                             xlabel="order [cycles per output revolution]",
-                                            ylabel=f"amplitude [{unit}]")
+                                            ylabel=f"amplitude [{unit}]", own=own)
         n_bands = len(bands)
-    out = args.out or f"{manifest['name']}_run{args.run}_{ch}_{args.kind}.png"
+    out = args.out or _default_out(args, f"{manifest['name']}_run{args.run}_{ch}_{args.kind}.png")
     path, size = _save(fig, out, args.overwrite)
     return {"path": path, "bytes": size, "kind": args.kind, "run_id": args.run, "channel": ch,
             "label": str(r["label"]), "speed_rpm": speed, "bands": n_bands,
@@ -351,10 +384,13 @@ def _compare(args) -> dict:
         sel = [(by_id["label"].to_numpy() == c) & (by_id["speed_rpm"].to_numpy() == speed)
                for c in (c1, c2)]
     m1, m2 = A[sel[0]].mean(axis=0), A[sel[1]].mean(axis=0)
+    unit_ids = by_id["unit_id"].to_numpy()
+    per_unit = [np.array([A[s & (unit_ids == u)].mean(axis=0) for u in np.unique(unit_ids[s])])
+                for s in sel]
     fs = float(manifest["fs_hz"])
     n = int(round(float(runs["duration_s"].iloc[0]) * fs))
     _, bands = _bands(manifest, speed, fs, n, FAMILIES["compare"])
-    bands = [b for b in bands if b.high_hz <= f[-1]]
+    bands, own = _for_classes([b for b in bands if b.high_hz <= f[-1]], (c1, c2))
     fmax = args.fmax or _default_fmax([b for b in bands if b.family == "mesh"], f[-1])
     where = f"at {speed:g} rpm"
     if prof is not None:
@@ -364,12 +400,22 @@ def _compare(args) -> dict:
             where += "; the speed varies: no characteristic bands"
     title = (f"{manifest['name']}: mean spectra of {c1} ({int(sel[0].sum())} runs) and {c2} "
              f"({int(sel[1].sum())} runs) {where}, {ch}")
-    fig = plots.plot_class_difference(f, m1, m2, (c1, c2), bands, fmax=fmax, title=title)
-    out = args.out or f"{manifest['name']}_{c1}_vs_{c2}_{ch}.png"
+    from rvfault.rig.sensors import CHANNEL_UNITS
+
+    unit = CHANNEL_UNITS.get(ch, "")
+    # the difference averaged over about 1 % of the axis (at least 3 lines): the line-to-line
+    # scatter of a few runs' spectra would hide its trend; the units' spread is drawn too
+    smooth = max(3, int(0.01 * fmax / (f[1] - f[0])) | 1) if len(f) > 1 else 1
+    fig = plots.plot_class_difference(f, m1, m2, (c1, c2), bands, fmax=fmax, title=title,
+                                      ylabel=f"amplitude [dB re 1 {unit}]" if unit else
+                                      "amplitude [dB]", units1=per_unit[0],
+                                      units2=per_unit[1], smooth_bins=smooth, own=own)
+    out = args.out or _default_out(args, f"{manifest['name']}_{c1}_vs_{c2}_{ch}.png")
     path, size = _save(fig, out, args.overwrite)
     return {"path": path, "bytes": size, "kind": "compare", "classes": [c1, c2],
             "runs": [int(sel[0].sum()), int(sel[1].sum())], "channel": ch,
             "speed_rpm": float(speed), "bands": len(bands), "title": title,
-            "profile": prof["profile"] if prof else None,
+            "profile": prof["profile"] if prof else None, "smoothed_lines": smooth,
+            "units": [len(per_unit[0]), len(per_unit[1])],
             "max_abs_difference_db": float(np.max(np.abs(20 * np.log10(
                 np.maximum(m2, 1e-30) / np.maximum(m1, 1e-30))[f <= fmax])))}

@@ -19,7 +19,7 @@ from ._lock import LOCK_FILE
 __all__ = ["DirectoryState", "read_journal", "STATE_FILE"]
 
 #: The journal of an unfinished generation: one JSON header line, then one line per batch.
-STATE_FILE = ".rvfault-journal.jsonl"
+STATE_FILE = schema.JOURNAL_FILE
 TABLES = schema.TABLES
 
 _SHARD_NAME = re.compile(r"part-(\d{5,})\.(?:parquet|json)")

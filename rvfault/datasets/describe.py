@@ -37,12 +37,16 @@ __all__ = ["describe", "format_description", "write_card", "card_for", "KEYPHASE
 KEYPHASE_SCAN_BYTES = 512 * 2**20
 #: File name of the feature table in a dataset directory (written by ``rvfault features``).
 FEATURE_TABLE = "features.parquet"
+#: Folder of the figures ``rvfault plot`` writes into a dataset by default (not counted in its
+#: size: the card states the data).
+PLOTS_DIR = "plots"
 
 
 def _disk_bytes(root: Path) -> dict:
     """Bytes on disk per table directory, the feature table and the rest [B] (not counting the
-    card itself, which states them, nor a running generator's lock and journal: the figure is
-    then the same whoever looks, and a rewritten card states what the last one did)."""
+    card itself, which states them, nor a running generator's lock and journal, nor the
+    figures of ``plots/``: the figure is then the same whoever looks, and a rewritten card
+    states what the last one did)."""
     from ._journal import STATE_FILE
     from ._lock import LOCK_FILE
 
@@ -50,6 +54,8 @@ def _disk_bytes(root: Path) -> dict:
     other = 0
     for dirpath, _, files in os.walk(root):
         rel = Path(dirpath).relative_to(root).parts
+        if rel and rel[0] == PLOTS_DIR:             # figures of the data (rvfault plot)
+            continue
         for f in files:
             if not rel and f in (LOCK_FILE, STATE_FILE, CARD_FILE):
                 continue

@@ -121,7 +121,7 @@ def _wait_fix(root: Path, fix: str) -> str:
 
 def _no_manifest(root: Path, p: Path) -> DatasetError:
     """Why a directory has no manifest.json, with the fix that works in that case."""
-    from ._journal import STATE_FILE
+    from .schema import JOURNAL_FILE as STATE_FILE
 
     pid = _live_generator(root)
     if pid is not None:

@@ -41,6 +41,8 @@ SCHEMA_VERSION = "1.1"
 TABLES = ("runs", "signals", "spectra")
 MANIFEST_FILE = "manifest.json"
 CARD_FILE = "README.md"
+#: The journal of an unfinished generation (:mod:`rvfault.datasets._journal`).
+JOURNAL_FILE = ".rvfault-journal.jsonl"
 #: Directory of the ``part-BBBBB.json`` records of runs that failed (only when some did).
 FAILED_DIR = "failed"
 #: Fixed Parquet writer options (part of the determinism contract).

@@ -80,6 +80,8 @@ batch_runs = 2
 """
 
 
+# worker processes: the dataset again with --jobs 2
+@pytest.mark.slow
 def test_local_dataset_same_bytes_with_one_or_two_jobs_and_units_in_the_manifest(tmp_path):
     # the local faults' places and slips come from the unit seeds: the shards do not depend on
     # which worker ran which batch; the manifest names each unit's local fault

@@ -172,6 +172,8 @@ def test_bearing_pulse_train_interval_slip_and_load_zone():
         pytest.approx(KIN.crank_bearing_bpfo_hz, rel=1e-12)
 
 
+# 5-10 s of scipy reference (see test_missing_pin_kernel_against_reference)
+@pytest.mark.slow
 def test_bearing_defect_kernel_against_reference_when_a_roller_strikes():
     # A 2 ms window with a strike 0.5 ms in, from the fast solver's own state. The strike's
     # fall (10 % of 0.85 ms) excites the 5-11 kHz modes, which the trapezoidal rule follows
@@ -281,6 +283,9 @@ def test_cracked_planet_tooth_drops_its_mesh_stiffness_once_per_planet_revolutio
                                                rel=0.02)
 
 
+# 12-25 s of scipy reference; test_missing_pin_kernel_against_reference checks the local-
+# fault kernel path against its reference quickly
+@pytest.mark.slow
 def test_cracked_tooth_kernel_against_reference_while_it_meshes():
     # 2 ms from the fast solver's state, starting 0.5 ms before the cracked pair enters
     # contact (found from the numpy stiffness): against LSODA on the same equations, within

@@ -2,9 +2,14 @@
 
 import math
 
+import pytest
+
 from rvfault.dynamics.solver_timing import contact_benchmark
 
 
+# 15-30 s: times every contact case of rvfault bench; the contact solver's accuracy is
+# checked against scipy in tests/dynamics/test_contact_solver.py (the quick short case)
+@pytest.mark.slow
 def test_contact_bench_keys_include_the_rv81_cases():
     # a tiny run: 2 ms reference windows, 2 runs x 50 ms for the speed
     b = contact_benchmark(ref_duration=0.002, batch=2, batch_duration=0.05, liftoff=False)

@@ -109,6 +109,8 @@ def test_cli_writes_default_file(dataset, capsys):
     assert np.isfinite(pd.read_parquet(dataset / "features.parquet")["ci__acc_housing_1__rms"]).all()
 
 
+# worker processes: the table again with --jobs 2
+@pytest.mark.slow
 def test_table_independent_of_jobs(dataset, tmp_path):
     featurize(dataset, out=tmp_path / "j1.parquet", window="0.5s", sets=("ci", "spec"),
               chunk_runs=4, jobs=1)

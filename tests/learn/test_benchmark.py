@@ -226,6 +226,9 @@ def test_leaky_split_scores_higher_than_grouped():
     assert leaky > grouped + 0.4
 
 
+# 15-25 s: a full benchmark on permuted labels; test_permute_labels_keeps_runs_whole checks
+# the permutation quickly
+@pytest.mark.slow
 def test_permuted_labels_score_at_chance(table):
     """Chance level on labels permuted across runs, within a binomial tolerance.
 
@@ -264,6 +267,8 @@ def test_result_structure(quick_result, table):
     json.dumps(d, allow_nan=False)
 
 
+# worker processes: a second benchmark with --jobs 2
+@pytest.mark.slow
 def test_deterministic_and_independent_of_jobs(table):
     a = E.evaluate(table, [KNN], ["run", "speed"], seed=4, quick=True).to_dict()
     b = E.evaluate(table, [KNN], ["run", "speed"], seed=4, quick=True, jobs=2).to_dict()
