@@ -336,6 +336,12 @@ def plot_signal(t, x, ax=None, title=None, ylabel="value", marks=(), mark_label=
     return fig
 
 
+def seen_band_names(ax) -> set:
+    """The legend names of the band spans drawn on ``ax``."""
+    names = (str(p.get_label() or "") for p in ax.patches)
+    return {n for n in names if n and not n.startswith("_")}
+
+
 def smooth_db(y, bins: int):
     """A centred moving average of ``y`` over ``bins`` lines (odd; the ends use the lines
     there are), for a difference in dB whose line-to-line scatter would hide its trend.
@@ -423,7 +429,7 @@ def plot_class_difference(f, A1, A2, labels, bands, families=None, fmax=None, ti
     if units2 is not None and len(units2):
         du = np.array([smooth_db(db(u) - d1, smooth_bins) for u in np.asarray(units2)])
         spread.append((du.min(axis=0), du.max(axis=0), "tab:red",
-                       f"units of {labels[1]} ({len(du)}): range"))
+                       f"units of {labels[1]} ({len(du)}): range"))     # its colour above
     if units1 is not None and len(units1) > 1:
         du = np.array([smooth_db(db(u) - d1, smooth_bins) for u in np.asarray(units1)])
         spread.append((du.min(axis=0), du.max(axis=0), "0.5",
@@ -437,8 +443,12 @@ def plot_class_difference(f, A1, A2, labels, bands, families=None, fmax=None, ti
     for lo_, hi_, colour, name in spread:
         bottom.fill_between(f, lo_, hi_, color=colour, alpha=0.2, lw=0, label=name)
     bottom.axhline(0.0, color="k", lw=0.5, ls=":")
+    for patch in bottom.patches:                 # the bands: named in the top panel, faint here
+        patch.set_alpha(0.5 * (patch.get_alpha() or 1.0))
     handles, names = bottom.get_legend_handles_labels()
-    bottom.legend(handles, names, fontsize=6.5, loc="upper left", bbox_to_anchor=(1.005, 1.0),
+    named_above = seen_band_names(top)
+    keep = [(h, n) for h, n in zip(handles, names) if n not in named_above]
+    bottom.legend(*zip(*keep), fontsize=6.5, loc="upper left", bbox_to_anchor=(1.005, 1.0),
                   borderaxespad=0.0, frameon=False)
     if title:
         top.set_title(title, fontsize=8.5, wrap=True)
