@@ -118,10 +118,26 @@ def cross_profile_benchmark(df, constant, n_splits: int = 3, seed: int = 0,
 
 
 def format_table(rows) -> str:
-    """The benchmark rows as a Markdown table."""
+    """The benchmark rows as a Markdown table; a row with ``same_sd``, ``cross_sd`` and
+    ``drop_sd`` (the spread over seeds of ``rvfault profile-benchmark --seeds``) gives each
+    standard deviation in brackets.
+
+    Examples
+    --------
+    >>> print(format_table([{"direction": "a -> b", "features": "time", "n_features": 3,
+    ...                      "same": 0.8, "cross": 0.6, "drop": 0.2, "same_sd": 0.01,
+    ...                      "cross_sd": 0.02, "drop_sd": 0.015}]).splitlines()[-1])
+    | a -> b | time (3) | 0.800 (0.010) | 0.600 (0.020) | +0.200 (0.015) |
+    """
     out = ["| train -> test | features | same-profile acc. | cross-profile acc. | drop |",
            "|---|---|---|---|---|"]
+
+    def cell(r, k, fmt):
+        sd = r.get(f"{k}_sd")
+        return format(r[k], fmt) + (f" ({sd:.3f})" if sd is not None else "")
+
     for r in rows:
         out.append(f"| {r['direction']} | {r['features']} ({r['n_features']}) | "
-                   f"{r['same']:.3f} | {r['cross']:.3f} | {r['drop']:+.3f} |")
+                   f"{cell(r, 'same', '.3f')} | {cell(r, 'cross', '.3f')} | "
+                   f"{cell(r, 'drop', '+.3f')} |")
     return "\n".join(out)
