@@ -24,7 +24,7 @@ FAMILIES = {"spectrum": ("mesh", "sideband", "fault"), "order": ("mesh", "sideba
 SIDEBAND_MODULATORS = ("crank",)
 #: The fault bands (``Band.source``) at the characteristic frequency of each class: the pin
 #: pass rate of a pin-hole error (z_g f_H, its line family), the lobe rate of a cycloid pitch
-#: error, and the band of each local class (:data:`rvfault.dynamics.local_faults.BANDS`); the
+#: error, and the band of each local class (:data:`rvfault.dynamics.defects.local_faults.BANDS`); the
 #: large-period classes (runouts, carrier holes) modulate at f_H, which no record resolves.
 CLASS_BANDS = {"pin_hole": ("pin_fault",), "cycloid_pitch": ("cycloid_lobe_fault",),
                "cycloid_runout": (), "carrier_hole": (), "bearing_runout": (), "healthy": ()}
@@ -99,7 +99,7 @@ def _bands(manifest, speed_rpm, fs, n, families):
 
 def _class_sources(label: str) -> tuple:
     """The fault band sources of a label (a combined label: those of each of its classes)."""
-    from rvfault.dynamics.local_faults import BANDS
+    from rvfault.dynamics.defects.local_faults import BANDS
 
     out = []
     for c in str(label).split("+"):

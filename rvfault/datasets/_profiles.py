@@ -30,7 +30,7 @@ robot program states them, and converted to SI here, once.
     payload_arm_m = 0.0
     payload_time_s = 0.0
 
-    [motor]                                # optional; defaults of rvfault.dynamics.drive.Motor
+    [motor]                                # optional; defaults of rvfault.dynamics.drive.joint.Motor
     speed_bandwidth_hz = 30.0
 
 Segment kinds and their keys: ``constant`` (speed_deg_s, duration_s), ``ramp``
@@ -110,10 +110,10 @@ def _build(c, key, cls, kwargs, keys=None, table=None):
 
 
 def parse_profiles(c, doc: dict, names, ratio: float) -> tuple:
-    """The :class:`rvfault.dynamics.drive.JointMotion` of each name of ``[operating]
+    """The :class:`rvfault.dynamics.drive.joint.JointMotion` of each name of ``[operating]
     profiles`` (in order), from the tables of ``doc``; ``c`` is the scenario's checker."""
-    from ..dynamics.drive import JointLoad, JointMotion, Motor
-    from ..dynamics.profiles import SEGMENT_KINDS, Sequence
+    from ..dynamics.drive.joint import JointLoad, JointMotion, Motor
+    from ..dynamics.drive.profiles import SEGMENT_KINDS, Sequence
 
     profiles = c.get(doc, "profile", "table", "", fix="add a [profile.<name>] table for each "
                      "name of operating.profiles")
@@ -193,12 +193,12 @@ def load_extremes(motion, ratio: float) -> dict:
     """
     import numpy as np
 
-    from ..dynamics.profiles import evaluate, pieces
+    from ..dynamics.drive.profiles import evaluate, pieces
 
     P = pieces(motion.profile)
     t = np.concatenate([np.linspace(0.0, P.end, 20001), P.t0])
     k = evaluate(motion.profile, t)
-    from ..dynamics.drive import COULOMB_SMOOTHING, GRAVITY
+    from ..dynamics.drive.joint import COULOMB_SMOOTHING, GRAVITY
 
     L = motion.load
     on = t >= L.payload_time
@@ -262,7 +262,7 @@ def profile_facts(scenario) -> dict | None:
     against the rated one, the inertia ratio, and whether the scenario allows an overload."""
     import numpy as np
 
-    from ..dynamics.profiles import Constant, evaluate, pieces
+    from ..dynamics.drive.profiles import Constant, evaluate, pieces
 
     if not scenario.profiles:
         return None
@@ -300,7 +300,7 @@ def peak_input_rpm(motion, ratio: float) -> float:
     """Largest commanded input speed of a profile [rpm]."""
     import numpy as np
 
-    from ..dynamics.profiles import evaluate, pieces
+    from ..dynamics.drive.profiles import evaluate, pieces
 
     P = pieces(motion.profile)
     t = np.linspace(0.0, P.end, 20001)

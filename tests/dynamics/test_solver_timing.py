@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from rvfault.dynamics.solver_timing import contact_benchmark
+from rvfault.dynamics.checks.timing import contact_benchmark
 
 
 # 15-30 s: times every contact case of rvfault bench; the contact solver's accuracy is
