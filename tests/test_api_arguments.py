@@ -76,9 +76,10 @@ CASES = [
     ("simulate_contact", lambda: rvfault.simulate_contact(errors="typical", duration=0.01),
      "errors"),
     # issue 23 item 7: these gave AttributeError / ValueError tracebacks
-    ("draw_unit", lambda: rvfault.draw_unit(None, "calibrated", DESIGN.geometry), "rng"),
-    ("draw_unit", lambda: rvfault.draw_unit(np.random.default_rng(1), "calibrated", None),
-     "geometry"),
+    ("draw_part_errors", lambda: rvfault.draw_part_errors(None, "calibrated", DESIGN.geometry),
+     "rng"),
+    ("draw_part_errors", lambda: rvfault.draw_part_errors(np.random.default_rng(1), "calibrated",
+                                                          None), "geometry"),
     ("simulate_contact", lambda: rvfault.simulate_contact(input_torque="x", duration=0.01),
      "input_torque"),
     ("simulate_contact", lambda: rvfault.simulate_contact(input_torque=[[1.0]], duration=0.01),
