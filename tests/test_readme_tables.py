@@ -31,7 +31,8 @@ def test_every_readme_block_has_a_generator_and_renders_its_numbers(monkeypatch,
     mod = _script()
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     names = [m.group(2) for m in mod.BLOCK.finditer(text)]
-    assert names == ["cross_profile"] and set(names) <= set(mod.BLOCKS)
+    assert names == ["quickstart_pin_hole", "cross_profile"] and set(names) == set(mod.BLOCKS)
+    assert set(mod.SOURCES) == set(mod.BLOCKS)
     monkeypatch.setattr(mod, "_profile_benchmark", lambda dataset: _payload())
     block = mod.cross_profile(tmp_path)
     assert "| cruise -> pick_place+wave | time (171) | 0.800 (0.020) | 0.600 (0.010) | " \
