@@ -70,6 +70,8 @@ def test_compare_two_classes(tiny_dataset, tmp_path, capsys):
     (["--compare", "healthy", "pin_hole"], "--compare"),
     (["--compare", "healthy", "cycloid_runout", "--speed", "1000"], "--speed"),
     (["--run", "1", "--fmax", "-5"], "--fmax"),
+    (["--run", "1", "--profile", "cruise"], "--profile"),
+    (["--compare", "healthy", "cycloid_runout", "--profile", "cruise"], "--profile"),
 ])
 def test_bad_input_is_one_line_exit_2(tiny_dataset, tmp_path, capsys, argv, what):
     assert main(["plot", str(tiny_dataset), *argv, "--out", str(tmp_path / "x.png")]) == 2

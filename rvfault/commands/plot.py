@@ -131,6 +131,9 @@ def run(args) -> int:
     _matplotlib()
     if args.fmax is not None and not args.fmax > 0:
         raise ParameterError("--fmax", f"must be > 0, got {args.fmax:g}", "pass e.g. --fmax 1200")
+    if args.profile is not None and not args.compare:
+        raise ParameterError("--profile", "applies to --compare only (--run draws one run, of "
+                             "its own profile)", "leave --profile out, or use --compare C1 C2")
     info = _compare(args) if args.compare else _one_run(args)
     emit(args, info, f"plot: {info['title']} -> {info['path']} ({info['bytes'] / 1e3:.0f} kB)")
     return 0
