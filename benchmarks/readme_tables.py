@@ -68,8 +68,8 @@ def cross_profile(dataset: Path) -> str:
              f"speed meets duty cycles, and end at {o_fw['cross']:.2f} against "
              f"{t_fw['cross']:.2f} there from {o_fw['same']:.2f} against {t_fw['same']:.2f} on "
              f"the training profiles; trained on duty cycles, their drop at constant speed is "
-             f"{o_bw['drop']:+.2f} against {t_bw['drop']:+.2f}. By the phase of the duty-cycle test "
-             f"windows (trained on `cruise`, same seeds):", "",
+             f"{o_bw['drop']:+.2f} against {t_bw['drop']:+.2f}. By the phase of the duty-cycle "
+             f"test windows (trained on `cruise`, same seeds):", "",
              "| features | " + " | ".join(h for _, h in phases) + " |",
              "|---|" + "---|" * len(phases)]
     for r in (t_fw, o_fw):

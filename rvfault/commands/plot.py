@@ -24,8 +24,9 @@ FAMILIES = {"spectrum": ("mesh", "sideband", "fault"), "order": ("mesh", "sideba
 SIDEBAND_MODULATORS = ("crank",)
 #: The fault bands (``Band.source``) at the characteristic frequency of each class: the pin
 #: pass rate of a pin-hole error (z_g f_H, its line family), the lobe rate of a cycloid pitch
-#: error, and the band of each local class (:data:`rvfault.dynamics.defects.local_faults.BANDS`); the
-#: large-period classes (runouts, carrier holes) modulate at f_H, which no record resolves.
+#: error, and the band of each local class
+#: (:data:`rvfault.dynamics.defects.local_faults.BANDS`); the large-period classes (runouts,
+#: carrier holes) modulate at f_H, which no record resolves.
 CLASS_BANDS = {"pin_hole": ("pin_fault",), "cycloid_pitch": ("cycloid_lobe_fault",),
                "cycloid_runout": (), "carrier_hole": (), "bearing_runout": (), "healthy": ()}
 #: Folder of a dataset that holds the plots written without --out (never read as data).

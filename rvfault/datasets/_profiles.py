@@ -246,10 +246,11 @@ def check_load_bounds(c, motions, ratio: float, rated_input_torque: float,
                    "raise motor.rotor_inertia_kg_m2, or set operating.allow_overload = true to "
                    "simulate it anyway (the dataset card records it)")
         if x["peak_joint_torque_Nm"] > PEAK_TORQUE_FACTOR * rated_out:
-            c.fail(f"load.{lname}.{x['peak_key']}", f"profile {m.name} loads the joint with up to "
-                   f"{x['peak_joint_torque_Nm']:.4g} N·m, {x['peak_joint_torque_Nm'] / rated_out:.3g}"
-                   f" x the reducer's rated {rated_out:.4g} N·m (at most {PEAK_TORQUE_FACTOR:g}"
-                   " x: the bound of operating.loads)",
+            peak = x["peak_joint_torque_Nm"]
+            c.fail(f"load.{lname}.{x['peak_key']}", f"profile {m.name} loads the joint with "
+                   f"up to {peak:.4g} N·m, {peak / rated_out:.3g} x the reducer's rated "
+                   f"{rated_out:.4g} N·m (at most {PEAK_TORQUE_FACTOR:g} x: the bound of "
+                   "operating.loads)",
                    f"lower the load (mass_kg, arm_m, payload_kg, link_inertia_kg_m2, friction) "
                    f"or the profile's acceleration, or set operating.allow_overload = true to "
                    "simulate it anyway (the dataset card records it)")
