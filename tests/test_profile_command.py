@@ -66,5 +66,10 @@ def test_a_window_no_phase_holds_names_one_that_works(tiny_profile_dataset, caps
     import re
 
     w = re.search(r"give --window ([0-9.]+) or shorter", err).group(1)
-    assert main(["profile-benchmark", str(tiny_profile_dataset), "--window", w, "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["windows"] > 0
+    # following it: every profile has windows, which is what profile-benchmark checks before it
+    # fits (the fits themselves: test_profile_benchmark_reports_both_directions_and_groups)
+    from rvfault.features.angle_domain import profile_feature_table
+    from rvfault.learn.splits import row_profiles
+
+    df = profile_feature_table(tiny_profile_dataset, window_s=float(w))
+    assert set(row_profiles(df)) == {"cruise", "move"}

@@ -43,6 +43,9 @@ def test_split_keeps_profiles_and_units_apart():
         split_profile(df, ["cruise"], ["cruise"])
 
 
+# 5-10 s of forests; the cross-profile pipeline runs quickly in
+# tests/test_profile_command.py (both directions, both feature kinds)
+@pytest.mark.slow
 def test_order_feature_transfers_across_profiles_time_feature_does_not():
     rows = cross_profile_benchmark(_table(), constant=["cruise"],
                                    groups={"time": ("ci",), "order": ("ord",)})
