@@ -343,7 +343,10 @@ def _generate(scenario, out: Path, jobs, backend, scheduler, state: DirectorySta
         note = (f"verified {n_files} recorded files ({n_bytes / 1e6:.1f} MB) in "
                 f"{time.perf_counter() - t_check:.1f} s: "
                 + (f"{sum(map(len, damaged.values()))} missing or damaged, simulated again"
-                   if damaged else "all match their records"))
+                   if damaged else "all match their records")
+                + (f"; {len(state.corrected)} record(s) of manifest.json disagreed with their "
+                   f"verified file and were corrected ({', '.join(state.corrected[:3])})"
+                   if state.corrected else ""))
         notes.append(note)
         _report(progress, Progress(0, 0, 0.0, note=note))
     records = state.records
@@ -394,7 +397,9 @@ def _generate(scenario, out: Path, jobs, backend, scheduler, state: DirectorySta
     except ResourceError as exc:
         if getattr(exc, "errno", None) is not None:            # disk full while writing
             need = int((todo_runs - done) * est.disk_bytes / max(todo_runs, 1))
-            raise ResourceError(exc.what, f"disk full ({len(records)} of {n_batches} batches "
+            saved = sum(all((out / f["path"]).is_file() for f in r["files"])
+                        for b, r in records.items() if b not in damaged)
+            raise ResourceError(exc.what, f"disk full ({saved} of {n_batches} batches "
                                 f"are saved; about {need / 1e9:.3g} GB more are needed, "
                                 f"{free_bytes(out) / 1e9:.3g} GB free)",
                                 "free disk space, then run the same command with --resume: "
@@ -436,6 +441,7 @@ def _generate(scenario, out: Path, jobs, backend, scheduler, state: DirectorySta
                             "with --resume: it verifies the shards and writes the manifest") \
             from None
     state.journal.unlink(missing_ok=True)
+    _check_readable(out)
     return GenerationSummary(
         out=str(out), n_runs=manifest["n_runs"],
         n_new_runs=sum(r["n_runs"] for r in results if r["batch"] not in damaged),
@@ -445,6 +451,20 @@ def _generate(scenario, out: Path, jobs, backend, scheduler, state: DirectorySta
         run_seconds=sum(r["run_seconds"] for r in results),
         peak_rss_bytes=max([r["peak_rss"] for r in results] + [0]),
         resimulated=resimulated, notes=notes, estimate=est.to_dict())
+
+
+def _check_readable(out: Path) -> None:
+    """Refuse to report success on a dataset the reader would refuse (issue 23): the
+    reader's counts and completeness checks on what was just written (every shard was
+    verified or written from its recorded bytes)."""
+    from .integrity import check_manifest
+
+    try:
+        check_manifest(out)
+    except DatasetError as exc:
+        raise DatasetError(exc.what, f"{exc.problem} (every shard is verified and "
+                           "manifest.json is written, but rvfault.load refuses the dataset)",
+                           exc.fix) from None
 
 
 def _commit(out: Path, lock: Lock, res: dict, records: dict, damaged: dict, journal: Path,
@@ -467,6 +487,10 @@ def _commit(out: Path, lock: Lock, res: dict, records: dict, damaged: dict, jour
                                    "rvfault version or the libraries changed, or the record "
                                    "was edited)", "restore the shard from a backup, or "
                                    "generate the dataset again into another --out")
+        # the bytes are those recorded (same SHA-256): their rows and size are authoritative,
+        # so a record whose rows or bytes were edited is corrected
+        records[b]["files"] = [dict(f, rows=got[f["path"]]["rows"],
+                                    bytes=got[f["path"]]["bytes"]) for f in records[b]["files"]]
         for p, (data, _) in sorted(res["files"].items()):
             if p in damaged[b]:
                 write_bytes(out / p, data)
@@ -492,23 +516,7 @@ def _one_run_per_unit(scenario):
 
 
 def _card(scenario, manifest: dict) -> str:
-    from ..rig.sensors import CHANNEL_UNITS
-
-    per_fault = len(scenario.speeds_rpm) * len(scenario.input_torques) * scenario.units_per_cell
-    counts = {}
-    for spec in scenario.faults:
-        key = (spec.label, spec.severity)
-        counts[key] = counts.get(key, 0) + per_fault
-    for f in manifest["failed_runs"]:
-        key = (f["label"], f["severity"])
-        counts[key] -= 1
-        if counts[key] == 0:
-            del counts[key]
-    return schema.card_text(manifest, description=scenario.description,
-                            duration_s=scenario.duration, speeds_rpm=scenario.speeds_rpm,
-                            input_torques_Nm=scenario.input_torques,
-                            units_per_cell=scenario.units_per_cell,
-                            channel_units=CHANNEL_UNITS, counts=counts)
+    return schema.scenario_card(scenario, manifest)
 
 
 def _write_card(scenario, out: Path, manifest: dict, previous: dict | None) -> str | None:

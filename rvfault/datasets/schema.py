@@ -41,6 +41,8 @@ SCHEMA_VERSION = "1.2"
 TABLES = ("runs", "signals", "spectra")
 MANIFEST_FILE = "manifest.json"
 CARD_FILE = "README.md"
+#: The journal of an unfinished generation (:mod:`rvfault.datasets._journal`).
+JOURNAL_FILE = ".rvfault-journal.jsonl"
 #: Directory of the ``part-BBBBB.json`` records of runs that failed (only when some did).
 FAILED_DIR = "failed"
 #: Fixed Parquet writer options (part of the determinism contract).
@@ -397,6 +399,28 @@ def card_text(manifest: dict, *, description: str, duration_s: float, speeds_rpm
         "label`.", "",
     ]
     return "\n".join(lines)
+
+
+def scenario_card(scenario, manifest: dict) -> str:
+    """The card ``rvfault generate`` writes: :func:`card_text` of the scenario's plan, the
+    failed runs of ``manifest`` removed from the counts."""
+    from ..rig.sensors import CHANNEL_UNITS
+
+    per_fault = len(scenario.speeds_rpm) * len(scenario.input_torques) * scenario.units_per_cell
+    counts = {}
+    for spec in scenario.faults:
+        key = (spec.label, spec.severity)
+        counts[key] = counts.get(key, 0) + per_fault
+    for f in manifest["failed_runs"]:
+        key = (f["label"], f["severity"])
+        counts[key] -= 1
+        if counts[key] == 0:
+            del counts[key]
+    return card_text(manifest, description=scenario.description,
+                     duration_s=scenario.duration, speeds_rpm=scenario.speeds_rpm,
+                     input_torques_Nm=scenario.input_torques,
+                     units_per_cell=scenario.units_per_cell,
+                     channel_units=CHANNEL_UNITS, counts=counts)
 
 
 def _runs_fields(manifest: dict) -> list:
