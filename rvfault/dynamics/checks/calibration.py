@@ -53,6 +53,7 @@ runs the fit and prints the statistics over 20 units.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -223,6 +224,30 @@ def te_summary(te, orders=None) -> dict:
     return out
 
 
+@functools.lru_cache(maxsize=8)
+def _unit_tes(reducer, tol, n_units, seed, load_fraction, n_angles, fault, severity) -> tuple:
+    """(carrier angle, TE) over one output revolution of each unit (cached: a rig's reading
+    and the reducer's own TE of the same units share their static solves)."""
+    from ..contact.grading import assembled_unit
+    from ..contact.model import contact_system
+    from ..defects.tolerances import draw_part_errors
+    from ..presets import get_preset
+
+    preset = get_preset(reducer)
+    system = contact_system(preset.design, preset.stage)
+    torque = load_fraction * preset.rated_input_torque
+    out = []
+    for child in np.random.SeedSequence(seed).spawn(n_units):
+        unit = assembled_unit(system, draw_part_errors(
+            np.random.default_rng(child), tol, preset.design.geometry, fault=fault,
+            severity=severity), preset.rated_input_torque, tol)
+        carrier, te = te_over_revolution(system, unit, torque, n_angles)
+        carrier.setflags(write=False)
+        te.setflags(write=False)
+        out.append((carrier, te))
+    return tuple(out)
+
+
 def healthy_te_statistics(reducer: str = "rv81", tolerances="calibrated", n_units: int = 20,
                           seed: int = 20261213, load_fraction: float = LIGHT_LOAD_FRACTION,
                           n_angles: int = 1024, fault="healthy", severity: float = 1.0,
@@ -239,10 +264,8 @@ def healthy_te_statistics(reducer: str = "rv81", tolerances="calibrated", n_unit
         ``units`` (one :func:`te_summary` per unit), ``mean`` and ``sd`` of every key, and the
         settings (reducer, tolerances, load_fraction, input_torque, n_angles, loaded_pins_mean).
     """
-    from ..contact.grading import assembled_unit
-    from ..contact.model import contact_system
+    from ..defects.tolerances import get_tolerances
     from ..presets import get_preset
-    from ..defects.tolerances import draw_part_errors, get_tolerances
 
     if isinstance(n_units, bool) or not isinstance(n_units, int) or n_units < 1:
         raise ParameterError("n_units", f"must be an integer >= 1, got {n_units!r}",
@@ -251,16 +274,11 @@ def healthy_te_statistics(reducer: str = "rv81", tolerances="calibrated", n_unit
         raise ParameterError("load_fraction", f"must be non-zero, |x| <= 2, got {load_fraction!r}",
                              "give e.g. 0.05 of the rated torque")
     preset = get_preset(reducer)
-    system = contact_system(preset.design, preset.stage)
     tol = get_tolerances(tolerances)
     torque = load_fraction * preset.rated_input_torque
-    rows = []
-    for child in np.random.SeedSequence(seed).spawn(n_units):
-        unit = assembled_unit(system, draw_part_errors(
-            np.random.default_rng(child), tol, preset.design.geometry, fault=fault,
-            severity=severity), preset.rated_input_torque, tol)
-        carrier, te = te_over_revolution(system, unit, torque, n_angles)
-        rows.append(te_summary(te + encoder_reading_error(carrier, encoder_ratio)))
+    rows = [te_summary(te + encoder_reading_error(carrier, encoder_ratio))
+            for carrier, te in _unit_tes(reducer, tol, n_units, seed, float(load_fraction),
+                                         n_angles, fault, float(severity))]
     keys = list(rows[0])
     table = np.array([[r[k] for k in keys] for r in rows])
     return {"reducer": reducer, "tolerances": tol.name, "load_fraction": float(load_fraction),

@@ -295,7 +295,7 @@ def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_unit
     rep = stiffness_report(system, rated_input_torque=preset.rated_input_torque, n_angles=16)
     budget = stiffness_budget(system, preset.rated_input_torque, crank_path_of(preset),
                               n_angles=8)
-    preload = pin_preload(system, preset.rated_input_torque, n_units=max(n_units, 8),
+    preload = pin_preload(system, preset.rated_input_torque, n_units=n_units,
                           tolerances=tolerances)
     fitted = [r["element"] for r in budget["rows"] if r["fitted"]]
     te = healthy_te_statistics(reducer=reducer, tolerances=tolerances, n_units=n_units,
