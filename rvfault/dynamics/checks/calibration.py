@@ -178,15 +178,18 @@ def te_over_revolution(system, errors, input_torque: float, n_angles: int = 1024
     carrier_angle, te : ndarray (n_angles,)
         Carrier angle [rad] and TE (carrier deviation) [rad].
     """
-    from ..contact.statics import static_sweep
+    from ..contact.errors import ErrorArrays, pack_errors
+    from ..contact.statics import static_coordinates
 
     if isinstance(n_angles, bool) or not isinstance(n_angles, int) or n_angles < 64:
         raise ParameterError("n_angles", f"must be an integer >= 64, got {n_angles!r}",
                              "give e.g. 1024 samples per output revolution")
     ratio = system.geometry.ratio
     carrier = 2.0 * np.pi * np.arange(n_angles) / n_angles
-    sweep = static_sweep(system, [float(input_torque)], ratio * carrier, errors)
-    return carrier, sweep["transmission_error"][0]
+    err = errors if isinstance(errors, ErrorArrays) else pack_errors(errors, system.geometry)
+    # every angle's static state at once (the batch Newton of the dynamic solver's start)
+    q = static_coordinates(system, np.array([float(input_torque)]), ratio * carrier, err)
+    return carrier, q[0, :, system.index("carrier")]
 
 
 def order_amplitudes(te, orders=REPORTED_ORDERS) -> dict:

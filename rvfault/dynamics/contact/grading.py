@@ -24,7 +24,7 @@ import numpy as np
 
 from ...errors import SolverError
 from .model import ContactSystem
-from .statics import _angles_over_mesh_period, static_sweep
+from .statics import _angles_over_mesh_period
 
 __all__ = ["LOST_MOTION_FRACTION", "lost_motion", "design_lost_motion", "grade_pins",
            "assembled_unit"]
@@ -37,9 +37,16 @@ def lost_motion(system: ContactSystem, rated_input_torque: float, errors=None,
                 n_angles: int = 4) -> float:
     """Lost motion [rad]: the output rotation between ±3 % of the rated torque, input locked,
     mean over ``n_angles`` input angles over one cycloid-mesh period."""
+    from .errors import ErrorArrays, pack_errors
+    from .statics import static_coordinates
+
     T = LOST_MOTION_FRACTION * rated_input_torque
-    sw = static_sweep(system, [-T, T], _angles_over_mesh_period(system, n_angles), errors)
-    w = -sw["transmission_error"].mean(axis=1)                  # output wind-up
+    err = errors if isinstance(errors, ErrorArrays) else pack_errors(errors, system.geometry)
+    err = ErrorArrays(**{f: np.repeat(getattr(err, f), 2, axis=0)
+                         for f in err.__dataclass_fields__})
+    q = static_coordinates(system, np.array([-T, T]),
+                           _angles_over_mesh_period(system, n_angles), err)
+    w = -q[:, :, system.index("carrier")].mean(axis=1)          # output wind-up
     return float(w[1] - w[0])
 
 
