@@ -204,12 +204,17 @@ def static_coordinates(system: ContactSystem, input_torque, input_angles, errors
     z0 = y0 @ Cv.T                                                             # (R, A, nz)
     z = z0.copy()
     zero = np.zeros_like(z)
+    # each (run, angle) pair stops where it converges and is not touched again, so a run's
+    # state does not depend on the runs that share its batch (bit for bit)
+    active = np.ones(z.shape[:2], dtype=bool)
     for it in range(1, max_iter + 1):
         _, G, Kt = pin_loads(system, z, zero, l, m, h)
         res = z - z0 + np.einsum("aij,raj->rai", H, G - kap * z)
         dz = np.linalg.solve(_newton_jacobian(H[None], Kt, kap), -res[..., None])[..., 0]
-        z = z + _damping(it) * dz
-        if np.max(np.abs(dz)) < 1e-15 + 1e-12 * np.max(np.abs(z)):
+        z = np.where(active[..., None], z + _damping(it) * dz, z)
+        done = np.max(np.abs(dz), axis=-1) < 1e-15 + 1e-12 * np.max(np.abs(z), axis=-1)
+        active &= ~done
+        if not active.any():
             break
     else:
         # some (run, angle) cycles: solve each pair alone, with the load continuation of
