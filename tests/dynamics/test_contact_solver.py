@@ -382,7 +382,10 @@ def test_disc_mass_correction_against_the_reference_where_a_disc_comes_down_to_o
 
     p = get_preset("rv81")
     s = contact_system(p.design, p.stage)
-    unit = draw_part_errors(np.random.default_rng(11), get_tolerances("calibrated"), p.design.geometry,
+    # the calibrated parts at the scale of the pinched era (1.14 instead of 0.64), where this
+    # unit's disc comes down to 1-2 pins
+    tol = get_tolerances("calibrated").scaled(1.14 / 0.64)
+    unit = draw_part_errors(np.random.default_rng(11), tol, p.design.geometry,
                      fault="cycloid_pitch", severity=10.0)
     T, fs = 0.25 * p.rated_input_torque, 20480.0
     pre = simulate_contact(system=s, errors=unit, input_torque=T, duration=0.05, substeps=4,
