@@ -23,6 +23,8 @@ Format
     tolerances = "calibrated"      # contact model only: "paper" or "calibrated"; default
                                    # "paper" for reducer "paper", "calibrated" otherwise
     healthy_tolerance = 1.0        # optional, see below
+    balance_healthy = false        # optional: as many healthy units as each fault class
+    baselines = false              # optional: a healthy twin of every faulted unit, see below
 
     [operating]
     speeds_rpm = [1000.0, 1500.0]  # input (motor) speeds [rpm]
@@ -79,6 +81,17 @@ A *unit* is one manufactured reducer of one fault condition; it is run at every 
 load, fault condition and unit; run i takes the seed ``SeedSequence(seed).spawn(n_runs)[i]``
 (noise), unit u the seed ``SeedSequence(seed, spawn_key=(UNIT_STREAM, u))`` (its errors), so
 neither depends on which worker ran what.
+
+Balanced classes and baseline twins (issue 22)
+----------------------------------------------
+``balance_healthy = true`` repeats the healthy condition as many times as the fault class
+with the most conditions has (severities x sizes), each with its own units: as many healthy
+runs as each such class. ``baselines = true`` appends, after every condition, one *baseline
+twin* per faulted condition: its units (the same unit ids, hence the same unit seeds and, by
+:func:`rvfault.dynamics.tolerances.draw_unit`'s fixed draw order, the same part errors) run
+healthy at every grid point, with their own run seeds. A unit id then holds the healthy
+baseline and the faulted runs of one reducer: the monitored-unit task
+(:mod:`rvfault.learn.monitoring`) compares them; every split by unit keeps both on one side.
 """
 
 from __future__ import annotations
@@ -134,7 +147,7 @@ _TOP = {"name", "description", "model", "reducer", "seed", "faults", "operating"
         "generation", "profile", "load", "motor"}
 _TABLES = {
     "faults": {"classes", "severities", "combined", "healthy_tolerance", "tolerances",
-               "local_sizes"},
+               "local_sizes", "balance_healthy", "baselines"},
     "operating": {"speeds_rpm", "loads", "loads_Nm", "rated_torque_Nm", "profiles"},
     "record": {"units_per_cell", "output_revolutions", "duration_s", "fs_hz", "mesh_harmonics",
                "channels", "snr_db", "solver_max_step_us", "liftoff_substeps"},
@@ -186,9 +199,11 @@ class Runs:
     """
 
     def __init__(self, speeds, torques, rated, faults, units, model="contact", reducer="rv81",
-                 tolerances="", profiles=()):
+                 tolerances="", profiles=(), unit_blocks=()):
         self._speeds, self._torques, self._rated = speeds, torques, rated
         self._faults, self._units = faults, units
+        # fault condition -> the condition whose units it runs (a baseline twin: another's)
+        self._blocks = tuple(unit_blocks) or tuple(range(len(faults)))
         self._model, self._reducer, self._tol = model, reducer, tolerances
         self._profiles = tuple(profiles)
         self._n = len(speeds) * len(torques) * len(faults) * units
@@ -208,7 +223,7 @@ class Runs:
         rest, fi = divmod(rest, len(self._faults))
         si, li = divmod(rest, len(self._torques))
         tq = self._torques[li]
-        return RunSpec(run_id=i, unit_id=fi * self._units + u,
+        return RunSpec(run_id=i, unit_id=self._blocks[fi] * self._units + u,
                        condition_id=si * len(self._torques) + li, fault_id=fi,
                        fault=self._faults[fi], speed_rpm=self._speeds[si], input_torque=tq,
                        load_fraction=tq / self._rated, model=self._model,
@@ -248,6 +263,9 @@ class Scenario:
     solver_max_step: float | None = None
     profiles: tuple = ()
     liftoff_substeps: int | None = None
+    #: Per fault condition, the condition whose units it runs (``()``: its own). A baseline
+    #: twin (``[faults] baselines = true``) runs the units of a faulted condition, healthy.
+    unit_blocks: tuple = ()
 
     @property
     def sha256(self) -> str:
@@ -260,7 +278,7 @@ class Scenario:
         expanded, so a scenario of 1e9 runs costs no memory."""
         return Runs(self.speeds_rpm, self.input_torques, self.rated_torque, self.faults,
                     self.units_per_cell, self.model, self.reducer, self.tolerances,
-                    self.profiles)
+                    self.profiles, self.unit_blocks)
 
     @property
     def n_runs(self) -> int:
@@ -367,10 +385,11 @@ class _Checker:
             "num": isinstance(v, (int, float)) and not isinstance(v, bool),
             "list": isinstance(v, list),
             "table": isinstance(v, dict),
+            "bool": isinstance(v, bool),
         }[kind]
         if not ok:
             names = {"str": "a string", "int": "an integer", "num": "a number", "list": "a list",
-                     "table": "a table"}
+                     "table": "a table", "bool": "true or false"}
             self.fail(full, f"must be {names[kind]}, got {type(v).__name__} {v!r}",
                       fix or f"write {full} as {names[kind]}")
         if kind == "num":
@@ -518,6 +537,23 @@ def parse_scenario(text: str, where: str = "<scenario>") -> Scenario:
                 except ParameterError as exc:
                     c.fail("faults.severities", f"{'+'.join(group)}: {exc.problem}", exc.fix)
 
+    # issue 22: as many healthy units as each fault class has; a healthy twin of every faulted
+    # unit (the same unit seed, so the same part errors, without the fault)
+    balance = c.get(f, "balance_healthy", "bool", "faults.", default=False)
+    if balance and "healthy" in classes:
+        per_class = {}
+        for sp in specs[1:]:
+            per_class[sp.label] = per_class.get(sp.label, 0) + 1
+        specs[1:1] = [specs[0]] * (max(per_class.values(), default=1) - 1)
+    blocks = tuple(range(len(specs)))
+    if c.get(f, "baselines", "bool", "faults.", default=False):
+        twins = [i for i, sp in enumerate(specs) if sp.classes]
+        if not twins:
+            c.fail("faults.baselines", "needs at least one fault class",
+                   "add a fault class, or drop the key")
+        blocks += tuple(twins)
+        specs += [FaultSpec(model=model)] * len(twins)
+
     o = tables["operating"]
     motions = ()
     for t in ("profile", "load", "motor"):
@@ -644,4 +680,4 @@ def parse_scenario(text: str, where: str = "<scenario>") -> Scenario:
                     snr_db=snr, batch_runs=batch, spectrum_max_hz=smax,
                     description=description, model=model, tolerances=tolerances,
                     solver_max_step=None if step_us is None else step_us * 1e-6,
-                    profiles=motions, liftoff_substeps=lift_sub)
+                    profiles=motions, liftoff_substeps=lift_sub, unit_blocks=blocks)

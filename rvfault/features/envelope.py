@@ -39,6 +39,7 @@ from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils.validation import check_is_fitted
 
 from ..errors import ParameterError
+from ._spectra import WindowSpectra
 from .transformers import _names_out, _validate
 
 __all__ = ["EnvelopeFeatures", "envelope_bands", "default_demodulation_band", "ENV_FAMILIES",
@@ -166,12 +167,17 @@ class EnvelopeFeatures(TransformerMixin, BaseEstimator):
 
     def transform(self, X):
         """Band metrics of each row's envelope spectrum: array (n_windows, n_features_out)."""
-        from ..signal.envelope import envelope_band_metrics
-        from ..signal.spectra import envelope_spectrum
-
         check_is_fitted(self)
         X = _validate(self, X, reset=False)
-        f, A = envelope_spectrum(X, float(self.fs), band=self.demod_band_, window=self.window)
+        return self._from_spectra(WindowSpectra(X, float(self.fs)))
+
+    def _from_spectra(self, S):
+        """:meth:`transform` from the shared spectra of the windows
+        (:class:`rvfault.features._spectra.WindowSpectra`)."""
+        from ..signal.envelope import envelope_band_metrics
+
+        X = S.X
+        f, A = S.envelope(self.demod_band_, self.window)
         m = envelope_band_metrics(f, A, self.bands_, floor_lines=self.floor_lines)
         per = np.stack([getattr(m, k) for k in self.metrics], axis=-1)   # (w, bands, metrics)
         return per.reshape(X.shape[0], -1).astype(float, copy=False)

@@ -120,13 +120,18 @@ def _features_for_group(X, fs, bands, sets, mesh_orders=None, env_bands=None):
               "sb": lambda: SidebandFeatures(fs=fs, bands=bands),
               "spec": lambda: SpectrumBins(fs=fs, n_bins=48, fmin=10.0, fmax=0.45 * fs),
               "env": lambda: EnvelopeFeatures(fs=fs, bands=env_bands)}
+    from ._spectra import WindowSpectra
+
+    S = WindowSpectra(X, fs)          # one spectrum per window, shared by sb, spec and env
+    if env_bands and "env" in sets:
+        S.rfft                         # the envelope needs it: the Hann spectrum follows from it
     blocks, names = [], []
     for set_ in FEATURE_SETS:
         if set_ == "env" and not env_bands:
             continue
         if set_ in sets:
             t = makers[set_]().fit(X)
-            blocks.append(t.transform(X))
+            blocks.append(t._from_spectra(S) if hasattr(t, "_from_spectra") else t.transform(X))
             names += [(set_, str(n)) for n in t.get_feature_names_out()]
     return np.hstack(blocks), names
 

@@ -27,6 +27,7 @@ from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils.validation import check_is_fitted
 
 from ..errors import ParameterError
+from ._spectra import WindowSpectra
 
 __all__ = ["window_signal", "ConditionIndicators", "SidebandFeatures", "SpectrumBins",
            "GEAR_METRICS"]
@@ -100,6 +101,114 @@ def window_signal(x, window_len, hop=None):
                              "use a shorter window or longer runs")
     view = np.lib.stride_tricks.sliding_window_view(x, window_len, axis=-1)
     return np.ascontiguousarray(view[..., ::hop, :])
+
+
+_STAT_KERNEL = None
+
+
+def _stat_kernel():
+    """The numba kernel of :func:`_statistics`: two passes over each window (the mean, then
+    every sum), compiled once and cached on disk."""
+    global _STAT_KERNEL
+    if _STAT_KERNEL is None:
+        import numba
+
+        @numba.njit(cache=True, nogil=True)
+        def kernel(X, out):                   # out: (windows, 9) in STATISTICAL's order
+            n = X.shape[1]
+            for w in range(X.shape[0]):
+                s = 0.0
+                for i in range(n):
+                    s += X[w, i]
+                mu = s / n
+                sq = sa = sr = m2 = m3 = m4 = 0.0
+                mx = mn = X[w, 0]
+                pk = 0.0
+                for i in range(n):
+                    x = X[w, i]
+                    a = abs(x)
+                    sq += x * x
+                    sa += a
+                    sr += np.sqrt(a)
+                    d = x - mu
+                    d2 = d * d
+                    m2 += d2
+                    m3 += d2 * d
+                    m4 += d2 * d2
+                    mx = max(mx, x)
+                    mn = min(mn, x)
+                    pk = max(pk, a)
+                rms = np.sqrt(sq / n)
+                mabs = sa / n
+                m2 /= n
+                out[w, 0] = rms
+                out[w, 1] = pk
+                out[w, 2] = mx - mn
+                out[w, 3] = pk / rms if rms > 0 else np.nan
+                out[w, 4] = (m4 / n) / (m2 * m2) if m2 > 0 else np.nan
+                out[w, 5] = (m3 / n) / m2 ** 1.5 if m2 > 0 else np.nan
+                out[w, 6] = rms / mabs if mabs > 0 else np.nan
+                out[w, 7] = pk / mabs if mabs > 0 else np.nan
+                out[w, 8] = pk / (sr / n) ** 2 if sr > 0 else np.nan
+
+        _STAT_KERNEL = kernel
+    return _STAT_KERNEL
+
+
+def _statistics(X, names) -> dict:
+    """The waveform statistics ``names`` of :data:`rvfault.signal.indicators.STATISTICAL` of
+    each row of X, in one numba pass per window where X is a finite 2-D float64 array with
+    every statistic asked (the feature table's case: 5-6x faster than nine numpy reductions,
+    profiled on the quickstart's 0.5 s windows, issue 22), else from shared numpy
+    intermediates. The same numbers as :mod:`rvfault.signal.indicators` to rounding
+    (``tests/features/test_shared_spectra.py``; a zero denominator gives NaN where numpy
+    gives NaN or inf, which the table turns into NaN anyway).
+    """
+    from ..signal.indicators import STATISTICAL
+
+    if (X.ndim == 2 and X.dtype == np.float64 and X.shape[1] > 0 and len(names) > 3
+            and np.isfinite(X).all()):
+        out = np.empty((X.shape[0], len(STATISTICAL)))
+        _stat_kernel()(np.ascontiguousarray(X), out)
+        order = list(STATISTICAL)
+        return {nm: out[:, order.index(nm)] for nm in names}
+    return _statistics_numpy(X, names)
+
+
+def _statistics_numpy(X, names) -> dict:
+    """The waveform statistics ``names`` of :data:`rvfault.signal.indicators.STATISTICAL` of
+    each row of X, their intermediates (|x|, x², the centred window and its square, the
+    peak, the RMS) computed once and shared: the same numbers as the functions of
+    :mod:`rvfault.signal.indicators` to rounding (``tests/features/test_shared_spectra.py``).
+    """
+    from ..signal.indicators import _div
+
+    cache = {}
+
+    def get(key, make):
+        if key not in cache:
+            cache[key] = make()
+        return cache[key]
+
+    absx = lambda: get("abs", lambda: np.abs(X))                        # noqa: E731
+    pk = lambda: get("peak", lambda: np.max(absx(), axis=-1))          # noqa: E731
+    rms = lambda: get("rms", lambda: np.sqrt(np.mean(X * X, axis=-1)))  # noqa: E731
+    mabs = lambda: get("mabs", lambda: np.mean(absx(), axis=-1))       # noqa: E731
+    d = lambda: get("d", lambda: X - X.mean(axis=-1, keepdims=True))   # noqa: E731
+    d2 = lambda: get("d2", lambda: d() * d())                           # noqa: E731
+    m2 = lambda: get("m2", lambda: np.mean(d2(), axis=-1))              # noqa: E731
+    make = {
+        "rms": rms,
+        "peak": pk,
+        "peak_to_peak": lambda: np.max(X, axis=-1) - np.min(X, axis=-1),
+        "crest_factor": lambda: _div(pk(), rms()),
+        "kurtosis": lambda: _div(np.mean(d2() * d2(), axis=-1), m2() ** 2),
+        "skewness": lambda: _div(np.mean(d2() * d(), axis=-1), m2() ** 1.5),
+        "shape_factor": lambda: _div(rms(), mabs()),
+        "impulse_factor": lambda: _div(pk(), mabs()),
+        "clearance_factor": lambda: _div(pk(), np.mean(np.sqrt(absx()), axis=-1) ** 2),
+    }
+    return {n: make[n]() for n in names}
 
 
 class ConditionIndicators(TransformerMixin, BaseEstimator):
@@ -187,9 +296,10 @@ class ConditionIndicators(TransformerMixin, BaseEstimator):
                                                **opts)
             return cache["d"]
 
+        stats = _statistics(X, [n for n in self.feature_names_out_ if n in ind.STATISTICAL])
         for name in self.feature_names_out_:
             if name in ind.STATISTICAL:
-                cols[name] = ind.STATISTICAL[name](X)
+                cols[name] = stats[name]
             elif name == "fm0":
                 cols[name] = ind.fm0(X, self.mesh_orders, n_harmonics=self.n_harmonics)
             elif name in ("fm4", "m6a", "m8a"):
@@ -334,12 +444,18 @@ class SidebandFeatures(TransformerMixin, BaseEstimator):
 
     def transform(self, X):
         """Band metrics of each row: array (n_windows, n_features_out)."""
-        from ..signal.bands import band_metrics, sideband_energy_ratio, sideband_index
-        from ..signal.spectra import amplitude_spectrum, enbw
-
         check_is_fitted(self)
         X = _validate(self, X, reset=False)
-        f, A = amplitude_spectrum(X, float(self.fs), window=self.window)
+        return self._from_spectra(WindowSpectra(X, float(self.fs)))
+
+    def _from_spectra(self, S):
+        """:meth:`transform` from the shared spectra of the windows
+        (:class:`rvfault.features._spectra.WindowSpectra`)."""
+        from ..signal.bands import band_metrics, sideband_energy_ratio, sideband_index
+        from ..signal.spectra import enbw
+
+        X = S.X
+        f, A = S.amplitude(self.window)
         m = band_metrics(f, A, self.bands_, enbw=enbw(self.window, X.shape[1]))
         per = np.stack([getattr(m, k) for k in self.metrics], axis=-1)   # (w, bands, metrics)
         cols = [per.reshape(X.shape[0], -1)]
@@ -450,11 +566,14 @@ class SpectrumBins(TransformerMixin, BaseEstimator):
 
     def transform(self, X):
         """Binned amplitude spectrum of each row: array (n_windows, n_bins)."""
-        from ..signal.spectra import amplitude_spectrum
-
         check_is_fitted(self)
         X = _validate(self, X, reset=False)
-        _, A = amplitude_spectrum(X, float(self.fs), window=self.window)
+        return self._from_spectra(WindowSpectra(X, float(self.fs)))
+
+    def _from_spectra(self, S):
+        """:meth:`transform` from the shared spectra of the windows
+        (:class:`rvfault.features._spectra.WindowSpectra`)."""
+        _, A = S.amplitude(self.window)
         A = A.astype(float, copy=False)
         nb = len(self.edges_) - 1
         out = np.empty((A.shape[0], nb))

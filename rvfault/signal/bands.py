@@ -342,6 +342,8 @@ def band_metrics(f, A, bands, enbw=1.5):
     bp = np.empty(lead + (nb,), dtype=float)
     lo = np.searchsorted(f, [b.low_hz for b in bands], side="left")
     hi = np.searchsorted(f, [b.high_hz for b in bands], side="right")
+    a_ = np.empty(nb, dtype=np.intp)
+    z_ = np.empty(nb, dtype=np.intp)
     for i, b in enumerate(bands):
         a, z = int(lo[i]), int(hi[i])
         if z <= a:                                    # no line inside: nearest line
@@ -349,11 +351,21 @@ def band_metrics(f, A, bands, enbw=1.5):
             if a > 0 and abs(f[a - 1] - b.centre_hz) <= abs(f[a] - b.centre_hz):
                 a -= 1
             z = a + 1
-        seg = A[..., a:z]
-        j = np.argmax(seg, axis=-1)
-        pa[..., i] = np.take_along_axis(seg, j[..., None], axis=-1)[..., 0]
-        pf[..., i] = f[a + j]
-        bp[..., i] = np.sum(seg.astype(float) ** 2, axis=-1) / (2.0 * enbw)
+        a_[i], z_[i] = a, z
+    if nb:
+        # every band at once (issue 22): the lines of band i are a_i + (0 .. width_i - 1),
+        # gathered into (..., bands, widest band), the lines past a band's end masked
+        width = z_ - a_
+        k = np.arange(int(width.max()))
+        inside = k[None, :] < width[:, None]
+        idx = np.where(inside, a_[:, None] + k[None, :], a_[:, None])
+        seg = A[..., idx]                                       # (..., bands, widest)
+        masked = np.where(inside, seg, -np.inf)
+        j = np.argmax(masked, axis=-1)                          # first maximum, as before
+        pa[...] = np.take_along_axis(seg, j[..., None], axis=-1)[..., 0]
+        pf[...] = f[a_ + j]
+        sq = seg.astype(float) ** 2
+        bp[...] = np.sum(np.where(inside, sq, 0.0), axis=-1) / (2.0 * enbw)
     names = tuple(b.name for b in bands)
     return BandMetrics(names, pa, pf, bp, {n: i for i, n in enumerate(names)})
 

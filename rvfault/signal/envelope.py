@@ -162,13 +162,13 @@ def envelope_band_metrics(f, A, bands, floor_lines=10):
     peak = np.empty(lead + (len(bands),))
     floor = np.empty(lead + (len(bands),))
     n = f.size
+    spans, floors = [], []
     for i, b in enumerate(bands):
         a = int(np.searchsorted(f, b.low_hz, side="left"))
         z = int(np.searchsorted(f, b.high_hz, side="right"))
         if z <= a:                                      # narrower than a line: nearest line
             a = int(np.clip(np.argmin(np.abs(f - b.centre_hz)), 0, n - 1))
             z = a + 1
-        peak[..., i] = A[..., a:z].max(axis=-1)
         lo = max(1, a - k)
         hi = min(n, z + k + (k - (a - lo)))             # lines missing below: taken above
         lo = max(1, lo - (k - (hi - z)) if hi - z < k else lo)
@@ -176,7 +176,21 @@ def envelope_band_metrics(f, A, bands, floor_lines=10):
         if idx.size == 0:
             raise ParameterError("floor_lines", f"no line around band {b.name!r} for a floor "
                                  f"({n} lines)", "use a longer window")
-        floor[..., i] = np.median(A[..., idx], axis=-1)
+        spans.append((a, z))
+        floors.append(idx)
+    if bands:
+        # every band at once (issue 22): the same maxima and medians as band by band
+        a_ = np.array([s[0] for s in spans])
+        width = np.array([s[1] - s[0] for s in spans])
+        j = np.arange(int(width.max()))
+        inside = j[None, :] < width[:, None]
+        seg = A[..., np.where(inside, a_[:, None] + j[None, :], a_[:, None])]
+        peak[...] = np.where(inside, seg, -np.inf).max(axis=-1)
+        if len({x.size for x in floors}) == 1:
+            floor[...] = np.median(A[..., np.stack(floors)], axis=-1)
+        else:
+            for i, idx in enumerate(floors):
+                floor[..., i] = np.median(A[..., idx], axis=-1)
     tiny = np.finfo(float).tiny * np.maximum(A.max(axis=-1, keepdims=True), 1.0)
     floor = np.maximum(floor, tiny)
     return EnvelopeBandMetrics(tuple(b.name for b in bands), peak, floor,
