@@ -57,7 +57,9 @@ RUN_CONSTANT = ("unit_id", "label", "severity", "speed_rpm", "load", "snr_db", "
 #: Feature sets, the ``<set>`` of ``<set>__<channel>__<feature>``: condition indicators,
 #: characteristic-band (sideband) metrics, log-binned amplitude spectrum, envelope-spectrum
 #: lines of local damage in the housing acceleration (:mod:`rvfault.features.envelope`).
-FEATURE_SETS = ("ci", "sb", "spec", "env")
+#: ``tsa``: shaft-synchronous averages of every shaft and their indicators
+#: (:mod:`rvfault.features.synchronous`, issue 22).
+FEATURE_SETS = ("ci", "sb", "spec", "env", "tsa")
 #: Feature sets of profile runs only (:mod:`rvfault.features.angle_domain`): ``ord``, the
 #: order-domain features on the output angle. Names parse and validate like the others.
 ORDER_SETS = ("ord",)

@@ -38,8 +38,11 @@ __all__ = ["WindowSpec", "parse_window", "featurize", "FeatureTableSummary", "DE
            "default_channels", "as_path", "dataset_reducer", "table_record", "check_output_file", "require_space",
            "gear_mesh_orders"]
 
-#: Analog channels featurized by default.
-DEFAULT_CHANNELS = ("acc_housing_1", "acc_housing_2", "transmission_error")
+#: Analog channels featurized by default (those the dataset records, and the derived
+#: ``drive_torque``: :mod:`rvfault.features.channels`).
+from .channels import ANALOG_CHANNELS, DERIVED_CHANNELS  # noqa: E402
+
+DEFAULT_CHANNELS = ANALOG_CHANNELS + tuple(DERIVED_CHANNELS)
 
 
 @dataclass(frozen=True)
@@ -127,7 +130,7 @@ def _features_for_group(X, fs, bands, sets, mesh_orders=None, env_bands=None):
         S.rfft                         # the envelope needs it: the Hann spectrum follows from it
     blocks, names = [], []
     for set_ in FEATURE_SETS:
-        if set_ == "env" and not env_bands:
+        if (set_ == "env" and not env_bands) or set_ == "tsa":   # tsa: per run, in _chunk_
             continue
         if set_ in sets:
             t = makers[set_]().fit(X)
@@ -150,7 +153,7 @@ def gear_mesh_orders(geometry) -> tuple:
 
 
 def _chunk_features(run_ids, path, channels, n_win, overlap, bands, sets, fs, mesh_orders,
-                    env_bands=None):
+                    env_bands=None, scopes=None, geometry=None):
     """Feature frames (one per speed) of some runs, and the MB of signal read."""
     import pandas as pd
 
@@ -158,7 +161,15 @@ def _chunk_features(run_ids, path, channels, n_win, overlap, bands, sets, fs, me
     from .envelope import is_envelope_channel
     from .transformers import window_signal
 
-    ds = load(path, channels=list(channels), run_ids=run_ids, verify_checksums=False)
+    from .channels import derive, source_channel
+
+    sources = list(dict.fromkeys(source_channel(c) for c in channels))
+    tsa = "tsa" in sets and scopes and any(scopes.values())
+    if tsa:
+        from .synchronous import REFERENCE_CHANNELS
+
+        sources += [c for c in REFERENCE_CHANNELS if c not in sources]
+    ds = load(path, channels=sources, run_ids=run_ids, verify_checksums=False)
     frames = []
     for speed in sorted(n_win):
         sel = np.flatnonzero(ds.runs["speed_rpm"].to_numpy() == speed)
@@ -166,9 +177,11 @@ def _chunk_features(run_ids, path, channels, n_win, overlap, bands, sets, fs, me
             continue
         L = n_win[speed]
         hop = max(1, int(round(L * (1 - overlap))))
-        blocks, names = [], []
-        for ci, ch in enumerate(ds.channels):
-            W = window_signal(ds.signals[sel, ci].astype(np.float64), L, hop)
+        blocks, names, recs = [], [], {}
+        for ch in channels:
+            rec = derive(ch, ds.signals[sel, sources.index(source_channel(ch))], fs)
+            recs[ch] = rec
+            W = window_signal(rec, L, hop)
             n_w = W.shape[1]
             # gear metrics describe vibration: accelerometer channels only
             orders = mesh_orders if ch.startswith("acc") else None
@@ -176,6 +189,16 @@ def _chunk_features(run_ids, path, channels, n_win, overlap, bands, sets, fs, me
             F, fn = _features_for_group(W.reshape(-1, L), fs, bands[speed], sets, orders, env)
             blocks.append(F)
             names += [format_feature(set_, ch, n) for set_, n in fn]
+        if tsa:
+            from .synchronous import synchronous_features
+
+            starts = np.arange(n_w) * hop
+            F, fn = synchronous_features(
+                recs, ds.signals[sel, sources.index("keyphase_input")],
+                ds.signals[sel, sources.index("output_angle")], fs, float(speed), geometry,
+                starts, L, scopes)
+            blocks.append(F)
+            names += [format_feature("tsa", ch, n) for ch, n in fn]
         r = ds.runs.iloc[sel]
         meta = pd.DataFrame({
             "run_id": np.repeat(r["run_id"].to_numpy(np.int64), n_w),
@@ -347,8 +370,11 @@ def _names(what: str, value) -> tuple:
 
 
 def default_channels(manifest: dict) -> tuple:
-    """The channels of :data:`DEFAULT_CHANNELS` that a dataset (its manifest) records."""
-    return tuple(c for c in DEFAULT_CHANNELS if c in manifest.get("channels", []))
+    """Every analog channel a dataset (its manifest) records, and the derived channels of
+    those (:func:`rvfault.features.channels.default_channels`)."""
+    from .channels import default_channels as _default
+
+    return _default(manifest)
 
 
 def featurize(path, out=None, window: WindowSpec | str = "0.5s", channels=None,
@@ -429,7 +455,9 @@ def featurize(path, out=None, window: WindowSpec | str = "0.5s", channels=None,
         raise DatasetError(f"{path}: --channels", f"the dataset has none of the default "
                            f"channels {list(DEFAULT_CHANNELS)}",
                            f"choose --channels among {', '.join(manifest.get('channels', []))}")
-    missing = [c for c in channels if c not in manifest.get("channels", [])]
+    from .channels import source_channel
+
+    missing = [c for c in channels if source_channel(c) not in manifest.get("channels", [])]
     if missing:
         raise DatasetError(f"{path}: --channels", f"no channel(s) {missing} in the dataset",
                            f"choose among {', '.join(manifest.get('channels', []))}")
@@ -449,6 +477,13 @@ def featurize(path, out=None, window: WindowSpec | str = "0.5s", channels=None,
     env_bands = envelope_bands(geometry, n_win, fs) if "env" in sets else None
     # one-revolution windows: also the gear metrics, on the orders of the output shaft
     orders = gear_mesh_orders(geometry) if (spec.unit == "rev" and spec.length == 1.0) else None
+    # shaft-synchronous averages (issue 22): per shaft over each window or the whole record
+    scopes = None
+    if "tsa" in sets:
+        from .synchronous import REFERENCE_CHANNELS, metric_names, shaft_scopes
+
+        if all(c in manifest.get("channels", []) for c in REFERENCE_CHANNELS):
+            scopes = shaft_scopes(geometry, fs, n_win, n_record)
     # the disk the table needs, before any feature is computed: float64 features plus the
     # metadata (10 columns, about 100 B a row), uncompressed (an upper bound of the Parquet)
     n_rows = 0
@@ -461,6 +496,8 @@ def featurize(path, out=None, window: WindowSpec | str = "0.5s", channels=None,
         env = env_bands[speeds[0]] if env_bands and is_envelope_channel(ch) else None
         n_cols += len(_features_for_group(probe, fs, bands[speeds[0]], sets,
                                           orders if ch.startswith("acc") else None, env)[1])
+        if scopes:
+            n_cols += sum(len(metric_names(s)) for s, v in scopes.items() if v)
     require_space(free, n_rows * (8 * n_cols + 100), f"--out {out}")
     # and the memory: the table is assembled in memory from the workers' frames (the frames and
     # their concatenation: twice its size)
@@ -478,7 +515,7 @@ def featurize(path, out=None, window: WindowSpec | str = "0.5s", channels=None,
     ids = runs["run_id"].to_numpy()
     chunks = [ids[c0:c0 + chunk_runs].tolist() for c0 in range(0, len(ids), chunk_runs)]
     args = (str(path), tuple(channels), n_win, spec.overlap, bands, tuple(sets), fs, orders,
-            env_bands)
+            env_bands, scopes, geometry)
     if jobs > 1 and len(chunks) > 1:
         from joblib import Parallel, delayed
 
@@ -504,6 +541,7 @@ def featurize(path, out=None, window: WindowSpec | str = "0.5s", channels=None,
                                                              ignore_index=True)
     arrow = pa.Table.from_pandas(table, preserve_index=False)
     record = _record(path / "manifest.json", spec, channels, sets, reducer)
+    record["tsa_scopes"] = scopes or {}
     arrow = arrow.replace_schema_metadata({**(arrow.schema.metadata or {}),
                                            RECORD_KEY: json.dumps(record).encode()})
     write_atomic(out, lambda tmp: pq.write_table(arrow, tmp))

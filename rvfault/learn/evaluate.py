@@ -33,7 +33,7 @@ from ..features.schema import class_order, feature_columns, feature_sets_of, val
 from .splits import SPLITS, check_disjoint, derive_seed, make_splits
 
 __all__ = ["SCHEMA", "BenchmarkResult", "evaluate", "fold_metrics", "permute_labels",
-           "json_safe"]
+           "json_safe", "detection_auroc"]
 
 #: Schema of the benchmark's JSON (``BenchmarkResult.to_dict()``).
 SCHEMA = "rvfault.benchmark/1"
@@ -57,7 +57,8 @@ def permute_labels(df, seed: int = 0, group: str = "run_id") -> np.ndarray:
 
 
 def fold_metrics(y_true, y_pred, classes) -> dict:
-    """Accuracy, macro-F1 over the classes present in the test fold, recall, confusion.
+    """Accuracy, balanced accuracy (mean recall over the classes present in the test fold),
+    macro-F1 over those classes, recall, confusion.
 
     Recall of a class absent from the test fold is NaN (left out of its fold mean).
     """
@@ -71,6 +72,7 @@ def fold_metrics(y_true, y_pred, classes) -> dict:
     recall = {c: (float(cm[i, i] / support[i]) if support[i] else float("nan"))
               for i, c in enumerate(classes)}
     return {"accuracy": float(np.mean(y_true == y_pred)),
+            "balanced_accuracy": float(np.mean([recall[c] for c in present])),
             "macro_f1": float(f1_score(y_true, y_pred, labels=present, average="macro",
                                        zero_division=0)),
             "recall": recall, "confusion": cm}
@@ -110,11 +112,62 @@ def _fit_predict(spec, X, y, groups, train, test, quick, seed, inner_splits):
             if n_cand > 1:
                 caught.append("fewer than 2 inner groups: first grid point used untuned")
         pred = model.predict(X[test])
+        info["scores"] = _class_scores(model, X[test])
         caught += [f"{type(x.message).__name__}: {str(x.message).splitlines()[0][:160]}"
                    for x in w]
     info["warnings"] = sorted(set(caught))
     info["fit_seconds"] = time.perf_counter() - t0
     return pred, info
+
+
+def _class_scores(model, X):
+    """``(classes, scores)``: per test row a score per class (``predict_proba``, else
+    ``decision_function``), for the detection AUROC; None if the model gives neither."""
+    classes = getattr(model, "classes_", None)
+    for how in ("predict_proba", "decision_function"):
+        f = getattr(model, how, None)
+        if f is None or classes is None:
+            continue
+        try:
+            s = np.asarray(f(X), dtype=float)
+        except (AttributeError, NotImplementedError, ValueError):
+            continue
+        if s.ndim == 1:                                   # two classes: score of classes_[1]
+            s = np.column_stack([-s, s])
+        return list(map(str, classes)), s
+    return None
+
+
+def detection_auroc(y_true, scores, classes) -> dict:
+    """Fault-vs-healthy AUROC per fault class on one test fold.
+
+    For class c: the test rows labelled ``healthy`` or c, ranked by the fault score
+    ``1 - P(healthy)`` (or ``-decision(healthy)``); NaN where the fold lacks one of the two or
+    the model gives no scores. 0.5 is chance, 1 a perfect detector.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = (["healthy", "a"], np.array([[0.9, 0.1], [0.2, 0.8], [0.6, 0.4]]))
+    >>> detection_auroc(np.array(["healthy", "a", "a"]), s, ["healthy", "a"])
+    {'a': 1.0}
+    """
+    from sklearn.metrics import roc_auc_score
+
+    from ..features.schema import HEALTHY
+
+    out = {c: float("nan") for c in classes if c != HEALTHY}
+    if scores is None or HEALTHY not in scores[0]:
+        return out
+    names, s = scores
+    fault = -s[:, names.index(HEALTHY)]
+    y_true = np.asarray(y_true)
+    for c in out:
+        m = (y_true == HEALTHY) | (y_true == c)
+        yy = y_true[m] == c
+        if yy.any() and (~yy).any():
+            out[c] = float(roc_auc_score(yy, fault[m]))
+    return out
 
 
 def _summary(values):
@@ -208,8 +261,11 @@ class BenchmarkResult:
                          "folds": len(r["folds"]),
                          "accuracy_mean": s["accuracy"]["mean"],
                          "accuracy_std": s["accuracy"]["std"],
+                         "balanced_accuracy_mean": s["balanced_accuracy"]["mean"],
+                         "balanced_accuracy_std": s["balanced_accuracy"]["std"],
                          "macro_f1_mean": s["macro_f1"]["mean"],
                          "macro_f1_std": s["macro_f1"]["std"],
+                         "at_or_below_chance": r["chance_level"]["at_or_below_chance"],
                          "chance_accuracy_mean": (ch.get("accuracy") or {}).get("mean"),
                          "chance_macro_f1_mean": (ch.get("macro_f1") or {}).get("mean"),
                          "prior_accuracy": ch.get("expected_accuracy")})
@@ -363,10 +419,32 @@ def evaluate(df, specs, splits=SPLITS, *, quick=False, seed=0, n_splits=None,
                            classes=classes)
 
 
+def _chance_flag(summary, ch_acc, ch_bal, n_classes, chance) -> dict:
+    """Whether a baseline is at or below its chance level on a split.
+
+    Two chance levels: ``1 / K`` for the balanced accuracy (K classes in the test folds: a
+    classifier that ignores the features has a mean recall of 1/K whatever the class
+    balance), and, when the permuted-label runs were made, their mean accuracy and mean
+    balanced accuracy. A baseline whose mean is at or below any of them is flagged."""
+    bal = summary["balanced_accuracy"]["mean"]
+    acc = summary["accuracy"]["mean"]
+    why = []
+    uniform = 1.0 / max(n_classes, 1)
+    if bal is not None and bal <= uniform:
+        why.append(f"balanced accuracy {bal:.3f} <= 1/K = {uniform:.3f}")
+    if chance and ch_acc:
+        pa, pb = float(np.mean(ch_acc)), float(np.mean(ch_bal))
+        if acc is not None and acc <= pa:
+            why.append(f"accuracy {acc:.3f} <= permuted-label accuracy {pa:.3f}")
+        if bal is not None and bal <= pb:
+            why.append(f"balanced accuracy {bal:.3f} <= permuted-label {pb:.3f}")
+    return {"at_or_below_chance": bool(why), "why": why, "uniform_balanced_accuracy": uniform}
+
+
 def _collect(df, spec, split, by_key, y_true, y_perm, classes, chance):
     folds, cm = [], np.zeros((len(classes), len(classes)), int)
     rows, correct = [], []
-    ch_acc, ch_f1, prior = [], [], []
+    ch_acc, ch_f1, ch_bal, prior = [], [], [], []
     warn = set()
     for i, f in enumerate(split.folds):
         pred, info = by_key[(spec.name, split.name, i, False)]
@@ -375,14 +453,17 @@ def _collect(df, spec, split, by_key, y_true, y_perm, classes, chance):
         rows.append(f.test)
         correct.append(pred == y_true[f.test])
         warn.update(info["warnings"])
+        auroc = detection_auroc(y_true[f.test], info.get("scores"), classes)
         folds.append({"fold": f.name, "n_train": len(f.train), "n_test": len(f.test),
-                      "accuracy": m["accuracy"], "macro_f1": m["macro_f1"],
+                      "accuracy": m["accuracy"], "balanced_accuracy": m["balanced_accuracy"],
+                      "macro_f1": m["macro_f1"], "detection_auroc": auroc,
                       "recall": m["recall"], "best_params": info["best_params"],
                       "inner_score": info["inner_score"],
                       "inner_splits": info["inner_splits"]})
         if chance:
             ppred, pinfo = by_key[(spec.name, split.name, i, True)]
             pm = fold_metrics(y_perm[f.test], ppred, classes)
+            ch_bal.append(pm["balanced_accuracy"])
             ch_acc.append(pm["accuracy"])
             ch_f1.append(pm["macro_f1"])
             ptr = {c: np.mean(y_perm[f.train] == c) for c in classes}
@@ -391,7 +472,11 @@ def _collect(df, spec, split, by_key, y_true, y_perm, classes, chance):
     correct = np.concatenate(correct)
     out = {"baseline": spec.name, "split": split.name, "folds": folds,
            "summary": {"accuracy": _summary([x["accuracy"] for x in folds]),
+                       "balanced_accuracy": _summary([x["balanced_accuracy"] for x in folds]),
                        "macro_f1": _summary([x["macro_f1"] for x in folds]),
+                       "detection_auroc": {c: _summary([x["detection_auroc"][c]
+                                                        for x in folds])
+                                           for c in classes if c != "healthy"},
                        "recall": {c: _summary([x["recall"][c] for x in folds])
                                   for c in classes}},
            "confusion": {"labels": classes, "matrix": cm.tolist(),
@@ -399,8 +484,11 @@ def _collect(df, spec, split, by_key, y_true, y_perm, classes, chance):
            "by_snr": _breakdown(df, "snr_db", rows, correct),
            "by_severity": _breakdown(df, "severity", rows, correct),
            "warnings": sorted(warn)}
+    n_present = len(set(y_true[rows]))
+    out["chance_level"] = _chance_flag(out["summary"], ch_acc, ch_bal, n_present, chance)
     if chance:
         out["chance"] = {"accuracy": _summary(ch_acc), "macro_f1": _summary(ch_f1),
+                         "balanced_accuracy": _summary(ch_bal),
                          "expected_accuracy": float(np.mean(prior)),
                          "method": "same folds, inner CV and grid on labels permuted across "
                                    "runs (each run keeps one label)"}

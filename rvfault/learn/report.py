@@ -94,6 +94,24 @@ def _kind_table(d: dict, split: str) -> list:
     return L + [""]
 
 
+def _detection_table(d: dict, split: str) -> list:
+    """Markdown rows: fault-vs-healthy AUROC per class (mean over folds) of every baseline."""
+    res = [r for r in d["results"] if r["split"] == split
+           and r["summary"].get("detection_auroc")]
+    if not res:
+        return []
+    faults = [c for c in d["classes"] if c != "healthy"]
+    L = ["Detection, fault vs healthy (AUROC of the score 1 - P(healthy) on the test rows of "
+         "the class and of healthy; mean over the folds holding both; 0.5 = chance):", "",
+         "| baseline | " + " | ".join(faults) + " |", "|---|" + "---:|" * len(faults)]
+    for r in res:
+        a = r["summary"]["detection_auroc"]
+        L.append(f"| {r['baseline']} | " + " | ".join(
+            "n/a" if (a.get(c) or {}).get("mean") is None else f"{a[c]['mean']:.2f}"
+            for c in faults) + " |")
+    return L + [""]
+
+
 def _markdown(d: dict, files: dict, notes: list) -> str:
     ds = d["dataset"]
     L = ["# rvfault benchmark report", "",
@@ -129,17 +147,28 @@ def _markdown(d: dict, files: dict, notes: list) -> str:
           "the features).", ""]
     for s in d["splits"]:
         L += [f"### Split `{s['name']}`", "",
-              "| baseline | accuracy | macro-F1 | chance accuracy | chance macro-F1 | prior |",
-              "|---|---|---|---|---|---:|"]
+              "| baseline | accuracy | balanced accuracy | macro-F1 | chance accuracy | "
+              "chance balanced | chance macro-F1 | prior | vs chance |",
+              "|---|---|---|---|---|---|---|---:|---|"]
         for r in d["results"]:
             if r["split"] != s["name"]:
                 continue
             ch = r.get("chance") or {}
             pr = ch.get("expected_accuracy")
+            flag = r.get("chance_level") or {}
             L.append(f"| {r['baseline']} | {_fmt(r['summary']['accuracy'])} | "
+                     f"{_fmt(r['summary'].get('balanced_accuracy'))} | "
                      f"{_fmt(r['summary']['macro_f1'])} | {_fmt(ch.get('accuracy'))} | "
+                     f"{_fmt(ch.get('balanced_accuracy'))} | "
                      f"{_fmt(ch.get('macro_f1'))} | "
-                     f"{'n/a' if pr is None else f'{pr:.3f}'} |")
+                     f"{'n/a' if pr is None else f'{pr:.3f}'} | "
+                     f"{'**AT OR BELOW CHANCE**' if flag.get('at_or_below_chance') else 'above'}"
+                     " |")
+        flagged = [(r["baseline"], r["chance_level"]["why"]) for r in d["results"]
+                   if r["split"] == s["name"] and (r.get("chance_level") or {}).get(
+                       "at_or_below_chance")]
+        if flagged:
+            L += [""] + [f"- **{b}** is at or below chance: {'; '.join(w)}." for b, w in flagged]
         L += ["", "Per-class recall (mean over folds):", "",
               "| baseline | " + " | ".join(d["classes"]) + " |",
               "|---|" + "---:|" * len(d["classes"])]
@@ -150,6 +179,7 @@ def _markdown(d: dict, files: dict, notes: list) -> str:
                     "n/a" if rec[c]["mean"] is None else f"{rec[c]['mean']:.2f}"
                     for c in d["classes"]) + " |")
         L.append("")
+        L += _detection_table(d, s["name"])
         L += _kind_table(d, s["name"])
     snr_rows = [r for r in d["results"] if r["split"] in ("run", "snr")]
     levels = list(snr_rows[0]["by_snr"]) if snr_rows else []
