@@ -32,6 +32,10 @@ def register(sub) -> None:
     p.add_argument("--no-chance", action="store_true",
                    help="skip the permuted-label chance level (halves the time)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--timeseries", metavar="NAMES", default=None,
+                   help="also the time-series baselines on raw windows, comma-separated: "
+                        "minirocket (extra minirocket), cnn1d (extra torch); 'all' for those "
+                        "installed")
     p.add_argument("--overwrite", action="store_true",
                    help="replace an existing report (only the files rvfault recorded in it)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -88,16 +92,30 @@ def make_progress(enabled: bool = True, stream=None):
     return report
 
 
+def timeseries_names(text) -> tuple:
+    """``--timeseries``: names, or ``all`` for every installed time-series baseline."""
+    if not text:
+        return ()
+    if text.strip() == "all":
+        from rvfault.learn.timeseries import available_timeseries
+
+        return tuple(available_timeseries())
+    return tuple(n.strip() for n in text.split(",") if n.strip())
+
+
 def format_results(table) -> list:
-    """Lines of the results table (one per baseline and split)."""
-    lines = [f"{'baseline':24s} {'split':9s} {'accuracy':>15s} {'macro-F1':>15s} "
-             f"{'chance':>7s}"]
+    """Lines of the results table (one per baseline and split), a baseline at or below its
+    chance level marked ``<= chance``."""
+    lines = [f"{'baseline':24s} {'split':9s} {'accuracy':>15s} {'balanced acc':>15s} "
+             f"{'macro-F1':>15s} {'chance':>7s}"]
     for r in table.itertuples():
         ch = r.chance_accuracy_mean
         ch = "" if ch is None or ch != ch else f"{ch:.3f}"
+        flag = "  <= chance" if getattr(r, "at_or_below_chance", False) else ""
         lines.append(f"{r.baseline:24s} {r.split:9s} {r.accuracy_mean:7.3f} ± "
-                     f"{r.accuracy_std:5.3f} {r.macro_f1_mean:7.3f} ± {r.macro_f1_std:5.3f} "
-                     f"{ch:>7s}")
+                     f"{r.accuracy_std:5.3f} {r.balanced_accuracy_mean:7.3f} ± "
+                     f"{r.balanced_accuracy_std:5.3f} {r.macro_f1_mean:7.3f} ± "
+                     f"{r.macro_f1_std:5.3f} {ch:>7s}{flag}")
     return lines
 
 
@@ -112,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
         splits=args.splits if args.splits is not None else SPLITS, quick=args.quick,
         seed=args.seed, overwrite=args.overwrite, jobs=jobs_or_default(args.jobs, args.json),
         chance=not args.no_chance, baselines=names, plots=not args.no_plots,
-        progress=make_progress(not args.json))
+        progress=make_progress(not args.json), timeseries=timeseries_names(args.timeseries))
     res = rep.result
     payload = rep.to_dict()
     lines = [f"benchmark of {res.dataset['rows']} windows, {res.dataset['runs']} runs, "

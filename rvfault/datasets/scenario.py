@@ -24,7 +24,7 @@ Format
                                    # "paper" for reducer "paper", "calibrated" otherwise
     healthy_tolerance = 1.0        # optional, see below
     balance_healthy = false        # optional: as many healthy units as each fault class
-    baselines = false              # optional: a healthy twin of every faulted unit, see below
+    baselines = 2                  # optional: healthy twins of every faulted unit, see below
 
     [operating]
     speeds_rpm = [1000.0, 1500.0]  # input (motor) speeds [rpm]
@@ -87,9 +87,11 @@ Balanced classes and baseline twins (issue 22)
 ``balance_healthy = true`` repeats the healthy condition as many times as the fault class
 with the most conditions has (severities x sizes), each with its own units: as many healthy
 runs as each such class. ``baselines = true`` appends, after every condition, one *baseline
-twin* per faulted condition: its units (the same unit ids, hence the same unit seeds and, by
-:func:`rvfault.dynamics.tolerances.draw_unit`'s fixed draw order, the same part errors) run
-healthy at every grid point, with their own run seeds. A unit id then holds the healthy
+twin* per faulted condition (``baselines = k``: k of them; ``true`` is 1): its units (the same
+unit ids, hence the same unit seeds and, by :func:`rvfault.dynamics.tolerances.draw_unit`'s
+fixed draw order, the same part errors) run healthy at every grid point, with their own run
+seeds (noise). The monitored-unit task takes the first twin as the unit's baseline and the
+others as healthy repeats (the records of the unit before any fault), so it needs k >= 2. A unit id then holds the healthy
 baseline and the faulted runs of one reducer: the monitored-unit task
 (:mod:`rvfault.learn.monitoring`) compares them; every split by unit keeps both on one side.
 """
@@ -546,13 +548,19 @@ def parse_scenario(text: str, where: str = "<scenario>") -> Scenario:
             per_class[sp.label] = per_class.get(sp.label, 0) + 1
         specs[1:1] = [specs[0]] * (max(per_class.values(), default=1) - 1)
     blocks = tuple(range(len(specs)))
-    if c.get(f, "baselines", "bool", "faults.", default=False):
+    n_twins = f.get("baselines", False)
+    if not (isinstance(n_twins, bool) or (isinstance(n_twins, int) and 0 <= n_twins <= 10)):
+        c.fail("faults.baselines", f"must be true, false or a count 0..10, got {n_twins!r}",
+               "write baselines = 2 (a baseline and a healthy repeat of every faulted unit)")
+    n_twins = int(n_twins)
+    if n_twins:
         twins = [i for i, sp in enumerate(specs) if sp.classes]
         if not twins:
             c.fail("faults.baselines", "needs at least one fault class",
                    "add a fault class, or drop the key")
-        blocks += tuple(twins)
-        specs += [FaultSpec(model=model)] * len(twins)
+        for _ in range(n_twins):
+            blocks += tuple(twins)
+            specs += [FaultSpec(model=model)] * len(twins)
 
     o = tables["operating"]
     motions = ()

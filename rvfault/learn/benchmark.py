@@ -93,9 +93,18 @@ class BenchmarkReport:
         return self.result.to_pandas()
 
 
+def _notes(progress):
+    """A callback of one line of text to the benchmark's ``progress`` (None if none)."""
+    if progress is None:
+        return None
+    from ..datasets.generation import Progress
+
+    return lambda line: progress(Progress(0, 0, 0.0, unit="fit", note=line))
+
+
 def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=False,
                   seed=0, overwrite=False, jobs=1, chance=True, baselines=None,
-                  plots=True, progress=None) -> BenchmarkReport:
+                  plots=True, progress=None, timeseries=()) -> BenchmarkReport:
     """Load the feature table, evaluate every baseline on every split, write the report.
 
     Parameters
@@ -117,6 +126,10 @@ def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=F
         Names of the specs to run (default all).
     plots : bool
         Also write PNG figures (needs matplotlib).
+    timeseries : sequence of str
+        Time-series baselines on the raw windows (:mod:`rvfault.learn.timeseries`:
+        ``minirocket``, ``cnn1d``; each needs its extra), under the same splits; they need
+        the dataset next to the table.
     progress : callable, optional
         Receives one line of progress at a time; nothing is printed otherwise.
 
@@ -131,7 +144,7 @@ def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=F
     evaluate, write. A destination that cannot take the report is refused before any fitting.
     """
     from .._io import sha256_file
-    from ..features.schema import load_feature_table
+    from ..features.schema import load_feature_table, validate_table
     from .classifiers import load_specs
     from .evaluate import evaluate
     from .report import check_report_destination, report_bytes, write_report
@@ -153,6 +166,19 @@ def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=F
     result = evaluate(df, specs, names, quick=quick, seed=seed, jobs=jobs, chance=chance,
                       source=str(table), progress=progress)
     result.dataset["sha256"] = sha256_file(table)
+    if timeseries:
+        from .timeseries import evaluate_timeseries
+
+        ts, descr = evaluate_timeseries(table.parent, validate_table(df, str(table)),
+                                        list(timeseries), names, seed=seed, quick=quick,
+                                        progress=_notes(progress))
+        result.results.extend(ts)
+        result.baselines.extend(descr)
+    from .monitoring import evaluate_monitoring
+
+    mon = evaluate_monitoring(df, seed=seed)      # a table with baseline twins only
+    if mon:
+        result.monitoring.update(mon)
     files = write_report(result, report, overwrite=overwrite, plots=plots)
     notes = tuple(files.pop("notes"))
     return BenchmarkReport(result=result, directory=report, files=files, notes=notes)

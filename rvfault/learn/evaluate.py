@@ -229,6 +229,8 @@ class BenchmarkResult:
     settings: dict
     timing: dict = field(default_factory=dict)
     classes: list = field(default_factory=list)
+    #: The monitored-unit task (:func:`rvfault.learn.monitoring.evaluate_monitoring`), or {}.
+    monitoring: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         from .. import __version__
@@ -238,7 +240,7 @@ class BenchmarkResult:
                        "classes": self.classes, "baselines": self.baselines,
                        "leakage_check": self.leakage_summary(), "splits": self.splits,
                        "skipped_splits": self.skipped_splits, "results": self.results,
-                       "timing": self.timing})
+                       "monitoring": self.monitoring, "timing": self.timing})
 
     def leakage_summary(self) -> dict:
         n = sum(len(s["folds"]) for s in self.splits)

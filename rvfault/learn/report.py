@@ -94,6 +94,44 @@ def _kind_table(d: dict, split: str) -> list:
     return L + [""]
 
 
+def _monitoring_section(d: dict) -> list:
+    """Markdown: cross-unit diagnosis and change detection on a monitored unit, per class."""
+    mon = d.get("monitoring") or {}
+    if not mon.get("classes"):
+        return []
+    unit = [r for r in d["results"] if r["split"] == "unit"]
+    best = max(unit, key=lambda r: r["summary"]["balanced_accuracy"]["mean"] or 0.0,
+               default=None)
+    lk = mon["leakage_check"]
+    L = ["## Two tasks side by side: cross-unit diagnosis and change on a monitored unit", "",
+         f"Monitored units: {len(mon['units'])} (each with a baseline run and healthy "
+         f"repeats). Change features against the unit's own baseline; folds grouped by unit "
+         f"(leakage check {'PASSED' if lk['passed'] else 'FAILED'} on {lk['folds_checked']} "
+         "folds). Cross-unit columns: the `unit` split's baseline with the best balanced "
+         f"accuracy ({best['baseline'] if best else 'n/a'}): recall and fault-vs-healthy AUROC "
+         "on units never seen in training. Monitored columns: AUROC of the class's faulted "
+         "runs against the healthy repeats, supervised (logistic regression on the change "
+         "features) and novelty (mean squared robust z against the training units' healthy "
+         "repeats, no fault seen).", "",
+         "| class | cross-unit recall | cross-unit AUROC | monitored AUROC (supervised) | "
+         "monitored AUROC (novelty) | feature carrying the change (in-sample AUROC) |",
+         "|---|---:|---:|---:|---:|---|"]
+
+    def f(v):
+        return "n/a" if v is None else f"{v:.2f}"
+
+    for c, m in mon["classes"].items():
+        rec = auc = None
+        if best is not None:
+            rec = (best["summary"]["recall"].get(c) or {}).get("mean")
+            auc = ((best["summary"].get("detection_auroc") or {}).get(c) or {}).get("mean")
+        bf = m["best_feature"]
+        L.append(f"| {c} | {f(rec)} | {f(auc)} | {_fmt(m['supervised'], 2)} | "
+                 f"{_fmt(m['novelty'], 2)} | `{bf['name']}` ({f(bf['auroc_either_direction'])})"
+                 " |")
+    return L + [""]
+
+
 def _detection_table(d: dict, split: str) -> list:
     """Markdown rows: fault-vs-healthy AUROC per class (mean over folds) of every baseline."""
     res = [r for r in d["results"] if r["split"] == split
@@ -181,6 +219,7 @@ def _markdown(d: dict, files: dict, notes: list) -> str:
         L.append("")
         L += _detection_table(d, s["name"])
         L += _kind_table(d, s["name"])
+    L += _monitoring_section(d)
     snr_rows = [r for r in d["results"] if r["split"] in ("run", "snr")]
     levels = list(snr_rows[0]["by_snr"]) if snr_rows else []
     if len(levels) > 1:
