@@ -26,8 +26,61 @@ def run(args) -> int:
     s = describe(args.dataset, scan_keyphase=False if args.no_scan else None,
                  verify_checksums=args.verify)
     text = format_description(s)
+    extra = _features_text(args.dataset, s)
+    if extra:
+        text += "\n\n" + extra
     if args.write_card:
         s["card"] = str(write_card(args.dataset, s))
         text += f"\n\ncard written: {s['card']}"
     emit(args, s, text)
     return 0
+
+
+def _features_text(path, summary: dict) -> str:
+    """What the feature sets read (issue 22): each featurized channel with its bandwidth, the
+    channels of each set, and per class which shaft periods a record resolves; added to the
+    summary as ``features_assume``."""
+    import json
+    from pathlib import Path
+
+    from rvfault.features.channels import channel_summary
+    from rvfault.features.synchronous import class_periods
+    from rvfault.features.table import dataset_reducer, table_record
+
+    try:
+        man = json.loads((Path(path) / "manifest.json").read_text(encoding="utf-8"))
+        _, design = dataset_reducer(man)
+    except Exception:                      # describe has already reported a bad manifest
+        return ""
+    rec = table_record(Path(path) / "features.parquet") or {}
+    cs = channel_summary(man, rec.get("channels"), rec.get("sets"))
+    lines = ["features (rvfault features" + (", as computed" if rec else ", by default")
+             + "):"]
+    for c, v in cs["channels"].items():
+        bw = "n/a" if v["bandwidth_hz"] is None else f"{v['bandwidth_hz']:g} Hz"
+        src = "" if v["source"] == c else f" (from {v['source']})"
+        lines.append(f"  {c}{src}: bandwidth {bw}: {v['limit']}")
+    for s_, chans in cs["sets"].items():
+        ref = (f"; angles from {', '.join(cs['tsa_references'])}" if s_ == "tsa" else "")
+        lines.append(f"  set {s_}: {', '.join(chans) or 'no channel'}{ref}")
+    try:
+        import tomllib
+
+        sc = tomllib.loads(man.get("scenario_text") or "")
+        from rvfault.datasets.scenario import parse_scenario
+
+        scen = parse_scenario(man["scenario_text"])
+        per = class_periods(design.geometry, [f.label for f in scen.faults],
+                            scen.speeds_rpm, scen.duration)
+    except Exception:
+        per, sc = {}, None
+    if per:
+        lines.append("  periods each class needs (slowest speed; revolutions per record / "
+                     "per 0.5 s window; averaged over):")
+        for c, row in per.items():
+            lines.append("    " + c + ": " + "; ".join(
+                f"{s_} {v['period_s']:.3g} s, {v['record_revs']:.1f} / {v['window_revs']:.1f}"
+                f" rev, {v['averaged_over'] or 'NOT RESOLVED'}" for s_, v in row.items()))
+    summary["features_assume"] = {**cs, "class_periods": per,
+                                  "tsa_scopes": rec.get("tsa_scopes")}
+    return "\n".join(lines)

@@ -13,10 +13,10 @@ def register(sub) -> None:
     p.add_argument("--overlap", type=float, default=0.0,
                    help="overlap fraction of consecutive windows of one run (default 0)")
     p.add_argument("--channels", nargs="+", default=None, metavar="CH",
-                   help="analog channels (default those of acc_housing_1 acc_housing_2 "
-                        "transmission_error the dataset has)")
+                   help="analog channels (default every analog channel the dataset records and "
+                        "the derived drive_torque: rvfault.features.channels)")
     p.add_argument("--sets", nargs="+", default=None, metavar="SET",
-                   help="feature sets among ci, sb, spec, env (default all)")
+                   help="feature sets among ci, sb, spec, env, tsa (default all)")
     p.add_argument("--jobs", type=int, default=1, metavar="N",
                    help="parallel workers (default 1; the table does not depend on it)")
     p.add_argument("--overwrite", action="store_true",

@@ -56,7 +56,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SHAFTS", "MIN_WINDOW_REVS", "MIN_RECORD_REVS", "REFERENCE_CHANNELS",
+__all__ = ["CLASS_SHAFTS", "class_periods", "SHAFTS", "MIN_WINDOW_REVS", "MIN_RECORD_REVS", "REFERENCE_CHANNELS",
            "shaft_orders", "mesh_orders", "shaft_scopes", "metric_names",
            "input_angle", "synchronous_features"]
 
@@ -72,6 +72,42 @@ _METRICS = ("tsa_rms", "tsa_kurtosis", "tsa_crest", "residual_ratio", "na4", "fm
             "async_ratio")
 _OUTPUT_EXTRA = ("cyc_mesh_amp", "cyc_mesh_sb_m", "cyc_mesh_sb_p")
 _SHAFT_HARMONICS = 2
+
+
+#: The shafts whose synchronous average carries each fault class (where its signature
+#: repeats): a local damage of a part that turns with a shaft, or a distributed error of one.
+CLASS_SHAFTS = {
+    "pin_hole": ("output", "pin_pass"), "pin_wear": ("output", "pin_pass"),
+    "pin_missing": ("output", "pin_pass"),
+    "cycloid_pitch": ("output", "crank"), "cycloid_runout": ("crank", "output"),
+    "lobe_spall": ("output", "crank"),
+    "carrier_hole": ("output",), "bearing_runout": ("crank",),
+    "crank_bearing_outer": ("crank",), "crank_bearing_inner": ("crank",),
+    "main_bearing_outer": ("output",),
+    "sun_tooth_crack": ("sun",), "planet_tooth_crack": ("crank",),
+}
+
+
+def class_periods(geometry, classes, speeds_rpm, duration_s: float, window_s=0.5) -> dict:
+    """Per fault class, per shaft that carries it: the period at the slowest speed [s], the
+    revolutions a record and a window hold, and where its average is taken (``window``,
+    ``record`` or None: not resolved), for ``describe``."""
+    orders = shaft_orders(geometry)
+    f_out = min(speeds_rpm) / 60.0 / geometry.ratio
+    out = {}
+    for c in classes:
+        parts = [x for x in str(c).split("+") if x in CLASS_SHAFTS]
+        shafts = dict.fromkeys(s for x in parts for s in CLASS_SHAFTS[x])
+        row = {}
+        for s in shafts:
+            period = 1.0 / (orders[s] * f_out)
+            rec, win = duration_s / period, window_s / period
+            row[s] = {"period_s": period, "record_revs": rec, "window_revs": win,
+                      "averaged_over": "window" if win >= MIN_WINDOW_REVS else
+                      "record" if rec >= MIN_RECORD_REVS else None}
+        if row:
+            out[str(c)] = row
+    return out
 
 
 def shaft_orders(geometry) -> dict:

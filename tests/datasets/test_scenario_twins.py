@@ -68,3 +68,17 @@ def test_bad_baselines_refused(value):
 def test_balance_healthy_must_be_bool():
     with pytest.raises(ScenarioError, match="balance_healthy"):
         _with("balance_healthy = 1")
+
+
+def test_shipped_scenarios_balanced_and_long_enough():
+    from collections import Counter
+
+    from rvfault.datasets.scenario import load_scenario
+
+    b = load_scenario("scenarios/benchmark.toml")
+    per_class = Counter(f.label for f in b.faults)
+    assert len(set(per_class.values())) == 1, per_class        # healthy as often as each class
+    for name in ("local_faults", "local_monitored"):
+        s = load_scenario(f"scenarios/{name}.toml")
+        revs = s.duration * min(s.speeds_rpm) / 60 / s.design().geometry.ratio
+        assert revs >= 3 - 1e-9, name                           # >= 3 output revolutions
