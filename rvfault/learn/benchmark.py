@@ -104,7 +104,7 @@ def _notes(progress):
 
 def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=False,
                   seed=0, overwrite=False, jobs=1, chance=True, baselines=None,
-                  plots=True, progress=None, timeseries=()) -> BenchmarkReport:
+                  plots=True, progress=None, timeseries=(), dataset=None) -> BenchmarkReport:
     """Load the feature table, evaluate every baseline on every split, write the report.
 
     Parameters
@@ -129,7 +129,9 @@ def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=F
     timeseries : sequence of str
         Time-series baselines on the raw windows (:mod:`rvfault.learn.timeseries`:
         ``minirocket``, ``cnn1d``; each needs its extra), under the same splits; they need
-        the dataset next to the table.
+        the dataset: ``dataset``, default the table's directory.
+    dataset : path-like, optional
+        The dataset directory whose raw windows the time-series baselines read.
     progress : callable, optional
         Receives one line of progress at a time; nothing is printed otherwise.
 
@@ -169,9 +171,10 @@ def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=F
     if timeseries:
         from .timeseries import evaluate_timeseries
 
-        ts, descr = evaluate_timeseries(table.parent, validate_table(df, str(table)),
-                                        list(timeseries), names, seed=seed, quick=quick,
-                                        progress=_notes(progress))
+        ts, descr = evaluate_timeseries(table.parent if dataset is None else dataset,
+                                        validate_table(df, str(table)), list(timeseries),
+                                        names, seed=seed, quick=quick,
+                                        progress=_notes(progress), table_path=table)
         result.results.extend(ts)
         result.baselines.extend(descr)
     from .monitoring import evaluate_monitoring

@@ -276,7 +276,7 @@ class _Spec:
 
 
 def evaluate_timeseries(dataset, table, names, splits, *, seed=0, n_splits=None, quick=False,
-                        channels=None, progress=None) -> tuple:
+                        channels=None, progress=None, table_path=None) -> tuple:
     """Every time-series baseline of ``names`` on the splits of the feature table.
 
     Parameters
@@ -290,6 +290,8 @@ def evaluate_timeseries(dataset, table, names, splits, *, seed=0, n_splits=None,
     splits : sequence of str
     channels : sequence of str, optional
         Default: the recorded analog channels the table's features read.
+    table_path : path-like, optional
+        The table's file (its window length); default ``dataset/features.parquet``.
 
     Returns
     -------
@@ -310,7 +312,10 @@ def evaluate_timeseries(dataset, table, names, splits, *, seed=0, n_splits=None,
     if unknown:
         raise ParameterError("--timeseries", f"unknown baseline(s) {unknown}",
                              f"choose from {', '.join(TIMESERIES_BASELINES)}")
-    rec = table_record(__import__("pathlib").Path(dataset) / "features.parquet") or {}
+    from pathlib import Path
+
+    rec = table_record(Path(dataset) / "features.parquet" if table_path is None
+                       else table_path) or {}
     win = rec.get("window") or {"length": 0.5, "unit": "s"}
     if win.get("unit") != "s" or float(win.get("overlap", 0.0)):
         raise ParameterError("--timeseries", "needs a feature table of windows in seconds "
