@@ -8,8 +8,8 @@ directory:
 * ``benchmark.json``: every number of the report, and the list of files of the report
   (``"files"``): the record of what rvfault wrote there;
 * ``results.csv``, ``accuracy_vs_snr.csv``, ``confusion/<baseline>__<split>.csv``;
-* with matplotlib, ``confusion/<baseline>__<split>.png`` and ``accuracy_vs_snr.png``
-  (:mod:`rvfault.plots`).
+* with matplotlib, ``confusion/<baseline>__<split>.png``, ``recall_<split>.png`` (per-class
+  recall of every baseline) and ``accuracy_vs_snr.png`` (:mod:`rvfault.plots`).
 
 Nothing of the user's is removed: a new report replaces only the files the previous report
 recorded in its ``benchmark.json``; any other file in the directory survives. A non-empty
@@ -92,6 +92,33 @@ def _kind_table(d: dict, split: str) -> list:
             f"{p[k]['exact']:.2f} / {p[k]['kind']:.2f}" if k in p else "n/a" for k in kinds)
             + " |")
     return L + [""]
+
+
+def _plot_recall(d: dict, split: str):
+    """Grouped bars: per-class recall (mean over folds) of every baseline on one split."""
+    from matplotlib.figure import Figure
+
+    res = [r for r in d["results"] if r["split"] == split]
+    if not res:
+        return None
+    classes = list(d["classes"])
+    fig = Figure(figsize=(max(6.4, 0.9 * len(classes) + 2), 3.8), layout="constrained")
+    ax = fig.subplots()
+    w = 0.8 / len(res)
+    x = np.arange(len(classes))
+    for i, r in enumerate(res):
+        v = [(r["summary"]["recall"].get(c) or {}).get("mean") for c in classes]
+        ax.bar(x + (i - (len(res) - 1) / 2) * w, [np.nan if a is None else a for a in v],
+               width=w, label=r["baseline"])
+    ax.set_xticks(x, classes, rotation=30, ha="right", fontsize=7)
+    ax.set_ylim(0, 1.02)
+    ax.set_ylabel("recall (mean over folds)")
+    ax.axhline(1.0 / max(len(classes), 1), color="k", linestyle=":", lw=0.8,
+               label="1/K (chance)")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=6, ncol=3)
+    ax.set_title(f"per-class recall, split `{split}`", fontsize=9)
+    return fig
 
 
 def _monitoring_section(d: dict) -> list:
@@ -217,6 +244,13 @@ def _markdown(d: dict, files: dict, notes: list) -> str:
                     "n/a" if rec[c]["mean"] is None else f"{rec[c]['mean']:.2f}"
                     for c in d["classes"]) + " |")
         L.append("")
+        if f"recall_{s['name']}_png" in files:
+            best = max((r for r in d["results"] if r["split"] == s["name"]),
+                       key=lambda r: r["summary"]["balanced_accuracy"]["mean"] or 0.0)
+            png = files[f"recall_{s['name']}_png"]
+            L += [f"![per-class recall, split {s['name']}]({png})", "",
+                  f"![confusion matrix of {best['baseline']}, split {s['name']}]"
+                  f"(confusion/{best['baseline']}__{s['name']}.png)", ""]
         L += _detection_table(d, s["name"])
         L += _kind_table(d, s["name"])
     L += _monitoring_section(d)
@@ -407,6 +441,11 @@ def _write_files(result, out, plots):
                                                title=f"{r['baseline']} / {r['split']}"),
                               conf / f"{stem}.png")
                 written.append(f"confusion/{stem}.png")
+            for split in dict.fromkeys(r["split"] for r in d["results"]):
+                fig = _plot_recall(d, split)
+                if fig is not None:
+                    P.save_figure(fig, out / f"recall_{split}.png")
+                    files[f"recall_{split}_png"] = f"recall_{split}.png"
             curves = {}
             for r in d["results"]:
                 if r["split"] in ("run", "snr") and len(r["by_snr"]) > 1:
