@@ -59,7 +59,10 @@ def run(args) -> int:
         chance = h["chance_accuracy_mean"]
         text.append(f"     best on unseen units: {h['baseline']}, accuracy "
                     f"{h['accuracy_mean']:.3f} ± {h['accuracy_std']:.3f}"
-                    + ("" if chance is None else f" (permuted labels: {chance:.3f})"))
+                    + ("" if chance is None else f" (permuted labels: {chance:.3f})")
+                    + ("" if h.get("balanced_accuracy_mean") is None else
+                       f", balanced accuracy {h['balanced_accuracy_mean']:.3f}")
+                    + (" AT OR BELOW CHANCE" if h.get("at_or_below_chance") else ""))
     text.append(f"     report: {r.markdown}" + (" (kept)" if "report" in r.reused else ""))
     text.append(f"     {s['total']:.0f} s (generate {s['generate']:.0f} s, features "
                 f"{s['features']:.0f} s, benchmark {s['benchmark']:.0f} s)")

@@ -68,9 +68,12 @@ class BenchmarkReport:
             return None
         best = rows.sort_values("accuracy_mean", ascending=False, kind="stable").iloc[0]
         chance = best["chance_accuracy_mean"]
+        bal = best.get("balanced_accuracy_mean")
         return {"split": split, "baseline": str(best["baseline"]),
                 "accuracy_mean": float(best["accuracy_mean"]),
                 "accuracy_std": float(best["accuracy_std"]),
+                "balanced_accuracy_mean": None if bal is None or bal != bal else float(bal),
+                "at_or_below_chance": bool(best.get("at_or_below_chance", False)),
                 "chance_accuracy_mean": None if chance is None or chance != chance
                 else float(chance)}
 
