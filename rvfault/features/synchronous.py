@@ -292,23 +292,34 @@ def synchronous_features(records: dict, keyphase, out_angle, fs: float, speed_rp
                 continue
             mu = Y.mean(axis=(1, 2), keepdims=True)
             Yc = Y - mu
-            if scope == "record":
-                sel = [np.arange(Y.shape[1])] * n_w
-            else:
-                sel = [np.flatnonzero((s0 >= a) & (s1 <= a + L - 1)) for a in starts]
-            for w, idx in enumerate(sel):
+            if scope == "record":                  # one average, the same on every window
+                avgs[:, r, :] = Yc.mean(axis=1)[:, None, :]
+                ss[:, r, :] = np.sum(Yc * Yc, axis=(1, 2))[:, None]
+                cnt[r, :] = Y.shape[1]
+                continue
+            # per window: the whole revolutions inside it, from running sums over revolutions
+            csum = np.concatenate([np.zeros((len(chans), 1, N)), np.cumsum(Yc, axis=1)], axis=1)
+            csq = np.concatenate([np.zeros((len(chans), 1)),
+                                  np.cumsum(np.sum(Yc * Yc, axis=2), axis=1)], axis=1)
+            for w, a in enumerate(starts):
+                idx = np.flatnonzero((s0 >= a) & (s1 <= a + L - 1))
                 if idx.size == 0:
                     continue
-                avgs[:, r, w] = Yc[:, idx].mean(axis=1)
-                ss[:, r, w] = np.sum(Yc[:, idx] ** 2, axis=(1, 2))
-                cnt[r, w] = idx.size
+                i0, i1 = idx[0], idx[-1] + 1               # consecutive revolutions
+                avgs[:, r, w] = (csum[:, i1] - csum[:, i0]) / (i1 - i0)
+                ss[:, r, w] = csq[:, i1] - csq[:, i0]
+                cnt[r, w] = i1 - i0
         for ci, c in enumerate(chans):
             A = avgs[ci].reshape(-1, N)
             ok = np.isfinite(A).all(axis=1)
+            if scope == "record":                  # the first window of each run stands for all
+                ok &= (np.arange(A.shape[0]) % n_w) == 0
             V = np.full((A.shape[0], len(metric_names(shaft))), np.nan)
             if ok.any():
                 V[ok] = _indicators(A[ok], ss[ci].reshape(-1)[ok], cnt.reshape(-1)[ok], N,
                                     meshes[shaft], shaft, crank_order, cyc_order)
+            if scope == "record":
+                V = np.repeat(V[::n_w], n_w, axis=0)
             blocks.append(V)
             names += [(c, m) for m in metric_names(shaft)]
     if not blocks:
