@@ -61,11 +61,14 @@ CASES = [
     # presets are named by the scenario keys that select them
     ("get_preset", lambda: rvfault.get_preset("rv100"), "reducer"),
     ("get_tolerances", lambda: rvfault.get_tolerances("tight"), "tolerances"),
-    ("draw_unit", lambda: rvfault.draw_unit(np.random.default_rng(1), "calibrated",
+    ("draw_part_errors", lambda: rvfault.draw_part_errors(np.random.default_rng(1), "calibrated",
                                             DESIGN.geometry, fault="gear_crack"), "fault"),
-    ("draw_unit", lambda: rvfault.draw_unit(np.random.default_rng(1), "calibrated",
+    ("draw_part_errors", lambda: rvfault.draw_part_errors(np.random.default_rng(1), "calibrated",
                                             DESIGN.geometry, fault="pin_hole", severity=-1),
      "severity"),
+    ("draw_equivalent_errors", lambda: rvfault.draw_equivalent_errors(None), "rng"),
+    ("draw_equivalent_errors", lambda: rvfault.draw_equivalent_errors(
+        np.random.default_rng(1), tolerance=-1.0), "tolerance"),
     ("UnitErrors", lambda: rvfault.UnitErrors(**{**rvfault.UnitErrors.zero(40, 39).to_dict(),
                                                  "pin_tangential": np.zeros(3)}),
      "unit_errors.pin_tangential"),

@@ -36,7 +36,7 @@ __all__ = ["FORMAT", "SCHEMA_VERSION", "TABLES", "MANIFEST_FILE", "CARD_FILE", "
 #: Value of the manifest's ``format`` key.
 FORMAT = "rvfault-dataset"
 #: Version of this format (the manifest's ``schema_version``); history in datasets/README.md.
-SCHEMA_VERSION = "1.1"
+SCHEMA_VERSION = "1.2"
 #: The tables, one shard each per batch, in this order.
 TABLES = ("runs", "signals", "spectra")
 MANIFEST_FILE = "manifest.json"
@@ -115,6 +115,11 @@ _RUNS = (
            "k over the run (NaN for paper-linear)"),
     Column("loaded_pins_mean_disc{k}", "float64", "-", "contact: mean pins in contact on disc "
            "k over the run (NaN for paper-linear)"),
+    Column("pin_force_peak_disc{k}", "float64", "N", "contact: the largest pin force on disc k "
+           "over the run's output samples (NaN for paper-linear)"),
+    Column("backflank_pins_disc{k}", "float64", "-", "contact: mean back-flank pins in contact "
+           "on disc k (arm against the load: pressed by the unit's interference, not by the "
+           "torque; NaN for paper-linear)"),
     Column("delta_{source}_disc{k}_m", "float64", "m", "paper-linear: error amplitude δ of "
            "each of the 8 sources on disc k (NaN for contact: the unit's part errors are "
            "drawn again from its seed; inspection figures in the manifest)"),
@@ -170,7 +175,7 @@ def failed_path(batch: int) -> str:
 def runs_column_names(sources, n_discs: int, profile: bool = False) -> list:
     """Every column of ``runs`` in file order, per-source templates expanded.
 
-    ``sources`` are the error source names (``rvfault.dynamics.transmission_error``), in order;
+    ``sources`` are the error source names (``rvfault.dynamics.defects.error_sources``), in order;
     ``profile``: with the columns of profile datasets.
     """
     names = []
@@ -290,7 +295,7 @@ def build_manifest(*, rvfault_version: str, name: str, scenario_file: str,
 
     ``model`` and ``reducer`` name the dynamic model and the reducer preset; ``tolerances`` is
     the contact model's ``TolerancePreset.to_dict()`` (None for paper-linear); ``units`` maps
-    each unit id (str) to its inspection figures (``rvfault.dynamics.tolerances.part_metrics``,
+    each unit id (str) to its inspection figures (``rvfault.dynamics.defects.tolerances.part_metrics``,
     metres; ``{}`` for paper-linear).
     """
     n_runs = sum(s["rows"] for s in shards.get("runs", ()))
@@ -396,10 +401,10 @@ def card_text(manifest: dict, *, description: str, duration_s: float, speeds_rpm
 
 def _runs_fields(manifest: dict) -> list:
     """(name, dtype) of every column of ``runs`` as the batch writer lays it out: the error
-    sources (:data:`rvfault.dynamics.transmission_error.ERROR_SOURCES`) on each disc of the
+    sources (:data:`rvfault.dynamics.defects.error_sources.ERROR_SOURCES`) on each disc of the
     manifest's reducer preset."""
     from ..dynamics.presets import get_reducer
-    from ..dynamics.transmission_error import ERROR_SOURCES
+    from ..dynamics.defects.error_sources import ERROR_SOURCES
 
     n_discs = get_reducer(manifest.get("reducer", "paper")).geometry.n_discs
     schema = arrow_schema("runs", [s.name for s in ERROR_SOURCES], n_discs,

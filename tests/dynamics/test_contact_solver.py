@@ -1,4 +1,4 @@
-"""Tests of rvfault.dynamics.contact_solver: the compiled Newmark solver and its scipy reference.
+"""Tests of rvfault.dynamics.contact.solver: the compiled Newmark solver and its scipy reference.
 
 The first test to call the solver compiles its numba kernel (about 20 s on a cold cache, once per
 machine: ``cache=True``); every test here then takes 0.1-4 s, the scipy comparison with lift-off
@@ -10,12 +10,13 @@ import math
 import numpy as np
 import pytest
 
-from rvfault.dynamics.contact_model import contact_system, disc_moments, pack_errors, pin_terms
-from rvfault.dynamics.contact_solver import simulate_contact
-from rvfault.dynamics.kinematics import kinematics
-from rvfault.dynamics.parameters import paper_operating_point
-from rvfault.dynamics.solver_timing import dynamic_rel_error, settled_comparison
-from rvfault.dynamics.unit_errors import UnitErrors
+from rvfault.dynamics.contact.model import contact_system, pin_terms, state_pin_loads
+from rvfault.dynamics.contact.errors import pack_errors
+from rvfault.dynamics.contact.solver import simulate_contact
+from rvfault.dynamics.parts.kinematics import kinematics
+from rvfault.dynamics.parts.parameters import paper_operating_point
+from rvfault.dynamics.checks.timing import dynamic_rel_error, settled_comparison
+from rvfault.dynamics.defects.unit_errors import UnitErrors
 from rvfault.errors import ParameterError
 
 from _units import random_unit
@@ -62,11 +63,8 @@ def test_kernel_contact_equals_the_numpy_contact_law():
                                    "pin_force_resultant", "pin_load_moments",
                                    "main_bearing_force", "sun_reaction", "mesh_force"))
     th = OP.input_speed * r.t
-    l, h, normal = pin_terms(SYS, pack_errors(unit, G), th)
-    B = SYS.disc_vectors
-    s = np.einsum("ka,at->tk", B, r.angle[0])
-    sd = np.einsum("ka,at->tk", B, r.velocity[0])
-    f, M, _ = disc_moments(SYS, s, sd, np.moveaxis(l, 0, 1), np.moveaxis(h[0], 0, 1))
+    f, loads, normal = state_pin_loads(SYS, pack_errors(unit, G), th, r.angle[0], r.velocity[0])
+    M = loads[:, :G.n_discs]
     assert np.all(f >= 0.0)                                        # no tension, ever
     np.testing.assert_allclose(M.T[:, 1:], r.cycloid_moment[0][:, 1:], rtol=1e-9)
     np.testing.assert_array_equal(np.count_nonzero(f > 0, axis=-1).T[:, 1:],
@@ -91,12 +89,26 @@ def test_kernel_contact_equals_the_numpy_contact_law():
 
 
 def test_against_scipy_reference_short():
-    # 2 ms of a unit with 2 µm errors of every kind at rated load, from a settled state of the
-    # run (pre-rolled 50 ms), against LSODA rtol 1e-9 on the same equations (numpy rhs):
-    # dynamic parts within 1 % (issue 10, item 4; measured 0.5 %, 0.13 %, 0.12 %)
-    c = settled_comparison(SYS, _random_unit(0), T_IN, 0.002)
+    # 10 ms of a unit with 2 µm errors of every kind at rated load, from a settled state of the
+    # run (pre-rolled 50 ms), against LSODA rtol 1e-9 on the same equations (numpy rhs, the
+    # discs' radial coordinates included). Below the 4.1 kHz anti-aliasing cutoff of the
+    # datasets (8th-order Butterworth on both, outer eighths dropped) within 1 %. Full band the
+    # sun-planet force is off by about 2 % (measured 2.1 %, at the default 25 µs step; 0.15 %
+    # with 8 substeps, 0.01 % with 32: a step error, not a model one): its small dynamic part
+    # (0.2 N rms on 233 N) carries the 4.9-5.0 kHz input-shaft/planet modes, which the period
+    # correction leaves out for the paper reducer (they move with the mesh stiffness) and
+    # which the discs' radial modes (5.4 kHz) now excite; 3 % bounds it.
+    import scipy.signal
+
+    c = settled_comparison(SYS, _random_unit(0), T_IN, 0.01)
+    sos = scipy.signal.butter(8, 4096.0, fs=c["fast"].fs, output="sos")
+    n = c["fast"].t.size
+    keep = slice(n // 8, n - n // 8)
     for name, err in c["errors"].items():
-        assert err < 0.01, name
+        assert err < 0.03, name
+        a = scipy.signal.sosfiltfilt(sos, getattr(c["fast"], name), axis=-1)[..., keep]
+        b = scipy.signal.sosfiltfilt(sos, getattr(c["reference"], name), axis=-1)[..., keep]
+        assert dynamic_rel_error(a, b) < 0.01, name
 
 
 @pytest.mark.slow
@@ -216,20 +228,29 @@ def _discrete_frequencies(K, M, h):
 def test_period_correction_restores_the_resolved_modes_frequencies():
     # The trapezoidal map of the undamped system M x'' + K x = 0 is the Cayley transform of its
     # state matrix; its eigen-angles / h are the discrete frequencies. With the corrected mass
-    # the modes below the limit get their exact frequency back (rounding: 1e-9), the others are
-    # untouched, and the correction vanishes as h -> 0.
+    # the modes below the limit, and the discs' radial modes below the radial limit, get their
+    # exact frequency back (rounding: 1e-9), the others are untouched, and the correction
+    # vanishes as h -> 0.
     import scipy.linalg
 
-    from rvfault.dynamics.contact_solver import _nominal_stage, corrected_mass
+    from rvfault.dynamics.contact.period_correction import (RADIAL_CORRECTION_MAX,
+                                                            RADIAL_MODE_SHARE, _nominal_radial,
+                                                            _nominal_stage, corrected_mass)
 
     h = 25e-6
-    B = SYS.disc_vectors
-    K = SYS.K_lin + _nominal_stage(SYS, None) * B.T @ B
-    w_exact = np.sqrt(np.sort(scipy.linalg.eigh(K, np.diag(SYS.J), eigvals_only=True)))
+    B, Rv = SYS.disc_vectors, SYS.radial_vectors
+    K = (SYS.K_lin + _nominal_stage(SYS, None) * B.T @ B
+         + _nominal_radial(SYS, None) * Rv.T @ Rv)
+    w2, phi = scipy.linalg.eigh(K, np.diag(SYS.J))
+    order = np.argsort(w2)
+    w_exact = np.sqrt(w2[order])
+    radial_share = (SYS.J[:, None] * (Rv.T @ Rv) @ phi * phi).sum(axis=0)[order]
     plain = _discrete_frequencies(K, np.diag(SYS.J), h)
     fixed = _discrete_frequencies(K, corrected_mass(SYS, h), h)
-    resolved = w_exact * h / 2 < 0.3
-    assert resolved.sum() >= 1                                   # the 833 Hz mode
+    x = w_exact * h / 2
+    resolved = (x < 0.3) | ((radial_share >= RADIAL_MODE_SHARE) & (x < RADIAL_CORRECTION_MAX))
+    assert (x < 0.3).sum() >= 1                                  # the 833 Hz mode
+    assert (resolved & (x >= 0.3)).sum() == 2                    # the discs' radial modes
     # uncorrected: the trapezoidal period error (2/h) arctan(ωh/2) (a 0.3 % shift at 833 Hz)
     np.testing.assert_allclose(plain, 2 / h * np.arctan(w_exact * h / 2), rtol=1e-6)
     np.testing.assert_allclose(fixed[resolved], w_exact[resolved], rtol=1e-9)
@@ -260,7 +281,7 @@ def test_selected_dofs_and_lone_groups_equal_the_full_request():
 
 
 def test_output_arena_reuses_free_memory_and_never_a_kept_result():
-    from rvfault.dynamics.workspace import OutputArena
+    from rvfault.dynamics.contact.workspace import OutputArena
 
     arena = OutputArena()
     ch = ("mesh_force", "cycloid_moment", "transmission_error")
@@ -285,7 +306,7 @@ def test_output_arena_threads_never_share_memory():
     # many threads asking at once: every live set of arrays is its own memory
     import threading
 
-    from rvfault.dynamics.workspace import OutputArena
+    from rvfault.dynamics.contact.workspace import OutputArena
 
     arena = OutputArena()
     got, barrier = [], threading.Barrier(8)
@@ -310,9 +331,9 @@ def test_disc_mass_table_keeps_the_disc_modes_period_over_the_pin_stiffness():
     # where the nominal correction alone leaves them up to 7 % off at a fifth of the stiffness.
     import scipy.linalg
 
-    from rvfault.dynamics.contact_solver import (DISC_CORRECTION_MAX, DISC_CORRECTION_TOL,
-                                                 DISC_TABLE_RANGE, corrected_mass,
-                                                 disc_mass_table)
+    from rvfault.dynamics.contact.period_correction import (DISC_CORRECTION_MAX,
+                                                            DISC_CORRECTION_TOL, DISC_TABLE_RANGE,
+                                                            corrected_mass, disc_mass_table)
     from rvfault.dynamics.presets import get_preset
 
     p = get_preset("rv81")
@@ -350,16 +371,18 @@ def test_disc_mass_table_keeps_the_disc_modes_period_over_the_pin_stiffness():
 def test_disc_mass_correction_against_the_reference_where_a_disc_comes_down_to_one_pin():
     # rv81, a 10x cycloid-pitch unit at 25 % load (a disc on 1-3 pins at times: its modes fall
     # from 6.5 to about 3 kHz), 10 ms from a settled state against LSODA rtol 1e-9 on the grid
-    # of the benchmark dataset (24.4 µs): measured 0.66 % on the sun-planet force's dynamic part
-    # with the disc-mass table, 3.08 % with the nominal correction alone (its table zeroed)
-    import rvfault.dynamics.contact_solver as cs
-    from rvfault.dynamics.contact_solver import simulate_contact_reference
+    # of the benchmark dataset (24.4 µs): with the discs' radial coordinates measured 1.16 % on
+    # the sun-planet force's dynamic part full band with the disc-mass table (0.66 % when the
+    # discs were radially rigid), 3.81 % with the nominal correction alone (its table zeroed);
+    # the table must at least halve the error, and below the 4.1 kHz cutoff keep it within 1 %
+    import rvfault.dynamics.contact.solver as cs
+    from rvfault.dynamics.contact.reference import simulate_contact_reference
     from rvfault.dynamics.presets import get_preset
-    from rvfault.dynamics.tolerances import draw_unit, get_tolerances
+    from rvfault.dynamics.defects.tolerances import draw_part_errors, get_tolerances
 
     p = get_preset("rv81")
     s = contact_system(p.design, p.stage)
-    unit = draw_unit(np.random.default_rng(11), get_tolerances("calibrated"), p.design.geometry,
+    unit = draw_part_errors(np.random.default_rng(11), get_tolerances("calibrated"), p.design.geometry,
                      fault="cycloid_pitch", severity=10.0)
     T, fs = 0.25 * p.rated_input_torque, 20480.0
     pre = simulate_contact(system=s, errors=unit, input_torque=T, duration=0.05, substeps=4,
@@ -380,4 +403,11 @@ def test_disc_mass_correction_against_the_reference_where_a_disc_comes_down_to_o
     finally:
         cs.disc_mass_table = table
     err_plain = dynamic_rel_error(plain.mesh_force, ref.mesh_force)
-    assert err < 0.01 and err_plain > 2 * err, (err, err_plain)
+    assert err < 0.015 and err_plain > 2 * err, (err, err_plain)
+    import scipy.signal
+
+    sos = scipy.signal.butter(8, 4096.0, fs=fs, output="sos")
+    keep = slice(fast.t.size // 8, fast.t.size - fast.t.size // 8)
+    band = dynamic_rel_error(scipy.signal.sosfiltfilt(sos, fast.mesh_force)[..., keep],
+                             scipy.signal.sosfiltfilt(sos, ref.mesh_force)[..., keep])
+    assert band < 0.01, band
