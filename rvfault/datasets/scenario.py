@@ -88,7 +88,7 @@ Balanced classes and baseline twins (issue 22)
 with the most conditions has (severities x sizes), each with its own units: as many healthy
 runs as each such class. ``baselines = true`` appends, after every condition, one *baseline
 twin* per faulted condition (``baselines = k``: k of them; ``true`` is 1): its units (the same
-unit ids, hence the same unit seeds and, by :func:`rvfault.dynamics.tolerances.draw_unit`'s
+unit ids, hence the same unit seeds and, by :func:`rvfault.dynamics.defects.tolerances.draw_unit`'s
 fixed draw order, the same part errors) run healthy at every grid point, with their own run
 seeds (noise). The monitored-unit task takes the first twin as the unit's baseline and the
 others as healthy repeats (the records of the unit before any fault), so it needs k >= 2. A unit id then holds the healthy

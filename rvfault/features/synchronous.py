@@ -4,7 +4,7 @@ Gear diagnostics averages a signal over the revolutions of the shaft that carrie
 it watches, so that what repeats with that shaft adds up and the rest averages out
 (McFadden 1987; Lebold et al. 2000 for the indicators). An RV reducer has five periods worth
 averaging, all multiples of the output revolution at constant speed (rv81, orders per output
-revolution from :func:`rvfault.dynamics.kinematics.kinematics`):
+revolution from :func:`rvfault.dynamics.parts.kinematics.kinematics`):
 
 ==========  ====================================  =====  ==============================
 shaft       what repeats with it                  order  angle reference
@@ -112,7 +112,7 @@ def class_periods(geometry, classes, speeds_rpm, duration_s: float, window_s=0.5
 
 def shaft_orders(geometry) -> dict:
     """Revolutions of each shaft of :data:`SHAFTS` per output revolution."""
-    from ..dynamics.kinematics import kinematics
+    from ..dynamics.parts.kinematics import kinematics
 
     k = kinematics(geometry, 1.0)
     fh = k.output_hz
@@ -122,7 +122,7 @@ def shaft_orders(geometry) -> dict:
 
 def mesh_orders(geometry) -> dict:
     """Per shaft, the mesh orders (teeth per shaft revolution) that are whole numbers."""
-    from ..dynamics.kinematics import kinematics
+    from ..dynamics.parts.kinematics import kinematics
 
     k = kinematics(geometry, 1.0)
     meshes = (k.cycloid_mesh_hz / k.output_hz, k.sun_planet_mesh_hz / k.output_hz)

@@ -44,7 +44,7 @@ def test_baselines_are_the_same_units_healthy():
 def test_twin_draws_the_faulted_units_part_errors_without_the_fault():
     from rvfault.datasets.batch import unit_seed
     from rvfault.dynamics.presets import get_reducer
-    from rvfault.dynamics.tolerances import draw_unit
+    from rvfault.dynamics.defects.tolerances import draw_part_errors as draw_unit
 
     g = get_reducer("rv81").geometry
     rng = lambda: np.random.default_rng(unit_seed(7, 12))           # noqa: E731

@@ -51,12 +51,17 @@ def test_table_layout(dataset, tmp_path):
     assert (df.groupby("run_id")["window"].apply(list) == pd.Series([[0, 1, 2, 3]] * 12,
             index=range(12))).all()
     feats = [c for c in df.columns if c not in META_COLUMNS]
-    assert all(c.split("__")[0] in ("ci", "sb", "spec", "env") for c in feats)
+    assert all(c.split("__")[0] in ("ci", "sb", "spec", "env", "tsa") for c in feats)
     # the envelope set reads the housing accelerometers only
     assert {c.split("__")[1] for c in feats if c.startswith("env__")} == {"acc_housing_1",
                                                                          "acc_housing_2"}
-    assert {c.split("__")[1] for c in feats} == {"acc_housing_1", "acc_housing_2",
-                                                "transmission_error"}
+    # issue 22: every recorded analog channel, and the drive's band-limited torque
+    from rvfault.features.channels import default_channels
+    from rvfault.datasets.reader import read_manifest
+
+    assert {c.split("__")[1] for c in feats} == set(default_channels(read_manifest(dataset)))
+    assert {"acc_housing_1", "transmission_error", "drive_torque"} <= {
+        c.split("__")[1] for c in feats}
     # metadata is constant within a run
     assert (df.groupby("run_id")[["label", "unit_id", "condition"]].nunique() == 1).all().all()
 
@@ -87,7 +92,9 @@ def test_small_period_faults_raise_crank_sidebands(dataset, tmp_path):
     assert level["carrier_hole"] < 2 * level["healthy"], level.to_dict()
     # and an unresolved sideband (output rotation: 0.41 Hz in a 1 Hz-resolution window) is
     # not reported under its own name
-    assert not any("_output_" in c for c in df.columns if "cycloid_mesh_h1" in c)
+    # (the feature part of the name: the channel output_velocity is no sideband)
+    names = [c.split("__", 2)[2] for c in df.columns if c.count("__") >= 2]
+    assert not [c for c in names if "cycloid_mesh_h1" in c and "_output_" in c]
 
 
 def test_refusals(dataset, tmp_path):
