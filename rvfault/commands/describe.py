@@ -64,16 +64,13 @@ def _features_text(path, summary: dict) -> str:
         ref = (f"; angles from {', '.join(cs['tsa_references'])}" if s_ == "tsa" else "")
         lines.append(f"  set {s_}: {', '.join(chans) or 'no channel'}{ref}")
     try:
-        import tomllib
-
-        sc = tomllib.loads(man.get("scenario_text") or "")
         from rvfault.datasets.scenario import parse_scenario
 
         scen = parse_scenario(man["scenario_text"])
-        per = class_periods(design.geometry, [f.label for f in scen.faults],
+        per = class_periods(design.geometry, list(dict.fromkeys(f.label for f in scen.faults)),
                             scen.speeds_rpm, scen.duration)
-    except Exception:
-        per, sc = {}, None
+    except Exception:                      # no scenario text, or one this rvfault cannot read
+        per = {}
     if per:
         lines.append("  periods each class needs (slowest speed; revolutions per record / "
                      "per 0.5 s window; averaged over):")

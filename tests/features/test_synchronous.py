@@ -89,3 +89,16 @@ def test_record_scope_is_the_same_on_every_window():
     assert [n for _, n in names] == list(S.metric_names("output"))
     assert np.all(V == V[0])
     assert V[0, names.index(("acc", "output_tsa_kurtosis"))] > 10.0
+
+
+def test_class_periods_say_what_a_record_resolves():
+    # local_faults before issue 22: 3 s records at 1000 rpm hold 0.62 output revolutions, so
+    # the lobe spall's output-revolution average is not resolved; 3 revolutions (14.6 s) are
+    per = S.class_periods(G, ["healthy", "lobe_spall", "sun_tooth_crack"], (1000.0, 1500.0), 3.0)
+    assert "healthy" not in per
+    out = per["lobe_spall"]["output"]
+    assert abs(out["period_s"] - 81 * 60 / 1000.0) < 1e-9 and out["averaged_over"] is None
+    assert per["lobe_spall"]["crank"]["averaged_over"] == "window"
+    assert per["sun_tooth_crack"]["sun"]["averaged_over"] == "window"
+    per = S.class_periods(G, ["lobe_spall"], (1000.0,), 3 * 4.86)
+    assert per["lobe_spall"]["output"]["averaged_over"] == "record"
