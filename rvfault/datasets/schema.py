@@ -455,10 +455,16 @@ def _planned_summary(manifest, description, duration_s, speeds_rpm, input_torque
                float(f.get("input_torque_Nm", float("nan"))))
         failed[key] = failed.get(key, 0) + 1
     cells = []
+    n_cells = max(1, len(speeds_rpm) * len(input_torques_Nm))
     for (lab, sev) in counts:
+        # units per cell of this (label, severity): units_per_cell times the conditions that
+        # share it (a repeated healthy condition, baseline twins: issue 22); counts has the
+        # failed runs removed already
+        n_failed = sum(v for k, v in failed.items() if k[:2] == (lab, float(sev)))
+        per_cell = max(units_per_cell, round((counts[(lab, sev)] + n_failed) / n_cells))
         for sp, prof in zip(speeds_rpm, profiles):
             for tq, lf in zip(input_torques_Nm, loads):
-                n = units_per_cell - failed.get((lab, float(sev), float(sp), float(tq)), 0)
+                n = per_cell - failed.get((lab, float(sev), float(sp), float(tq)), 0)
                 if n > 0:
                     cells.append({"label": lab, "severity": float(sev), "speed_rpm": float(sp),
                                   "load_fraction": float(lf), "profile": prof,
