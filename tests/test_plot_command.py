@@ -70,6 +70,8 @@ def test_compare_two_classes(tiny_dataset, tmp_path, capsys):
     (["--compare", "healthy", "pin_hole"], "--compare"),
     (["--compare", "healthy", "cycloid_runout", "--speed", "1000"], "--speed"),
     (["--run", "1", "--fmax", "-5"], "--fmax"),
+    (["--run", "1", "--profile", "cruise"], "--profile"),
+    (["--compare", "healthy", "cycloid_runout", "--profile", "cruise"], "--profile"),
 ])
 def test_bad_input_is_one_line_exit_2(tiny_dataset, tmp_path, capsys, argv, what):
     assert main(["plot", str(tiny_dataset), *argv, "--out", str(tmp_path / "x.png")]) == 2
@@ -92,3 +94,85 @@ def test_an_existing_file_or_a_kernel_path_is_refused_in_one_line(tiny_dataset, 
     assert main(["plot", str(tiny_dataset), "--run", "1", "--out", "/proc/x.png"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "/proc" in err
+
+
+# --------------------------------------------------------------------------- issue 23 item 1
+
+def _flip_a_bit(shard):
+    data = bytearray(shard.read_bytes())
+    data[len(data) // 2] ^= 0x01                              # one bit in the data pages
+    shard.write_bytes(bytes(data))
+
+
+@pytest.mark.parametrize("table, argv", [
+    ("signals", ["--run", "3", "--kind", "time"]),
+    ("signals", ["--run", "4", "--kind", "spectrum"]),
+    ("runs", ["--run", "0"]),
+    ("spectra", ["--compare", "healthy", "cycloid_runout"]),
+    ("runs", ["--compare", "healthy", "cycloid_runout"]),
+])
+def test_plot_refuses_a_flipped_bit_in_what_it_draws(tiny_dataset, tmp_path, capsys, table,
+                                                     argv):
+    # before issue 23 plot read with checksums off: a flipped bit became a 1e24 sample
+    import shutil
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    _flip_a_bit(ds / table / "part-00001.parquet")
+    out = tmp_path / "x.png"
+    assert main(["plot", str(ds), *argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{table}/part-00001.parquet: checksum mismatch" in err
+    assert not out.exists()
+
+
+def test_plot_of_a_run_outside_the_damaged_shard_is_drawn(tiny_dataset, tmp_path, capsys):
+    # it verifies what it reads: run 0 is in batch 0, the damaged signals shard is batch 1's
+    import shutil
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    _flip_a_bit(ds / "signals" / "part-00001.parquet")
+    info = plot(capsys, str(ds), "--run", "0", "--kind", "time", "--out", str(tmp_path / "a.png"))
+    assert info["run_id"] == 0
+
+
+# --------------------------------------------------------------------------- issue 23: pictures
+
+def test_default_out_is_the_datasets_plots_folder(tiny_dataset, tmp_path, capsys, monkeypatch):
+    import shutil
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    assert main(["plot", str(ds), "--run", "1", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["path"] == str(ds / "plots" / "tiny_run1_acc_housing_1_spectrum.png")
+    assert not any(cwd.iterdir())
+    assert main(["plot", str(ds), "--compare", "healthy", "cycloid_runout", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["path"] == str(ds / "plots" / "tiny_healthy_vs_cycloid_runout_acc_housing_1.png")
+    assert info["units"] == [2, 2] and info["smoothed_lines"] >= 3
+    # the dataset is still what the reader accepts and its card describes (plots/ not counted)
+    import rvfault
+    from rvfault.datasets.describe import describe
+
+    assert len(rvfault.load(ds).runs) == 8
+    assert describe(ds)["bytes"] == describe(tiny_dataset)["bytes"]
+
+
+def test_only_the_plotted_classes_fault_bands_are_marked():
+    from rvfault.commands.plot import _class_sources, _for_classes
+    from rvfault.signal.bands import Band
+
+    bands = [Band("cycloid_mesh_h1", 325.5, 3.0, "mesh", "cycloid_mesh"),
+             Band("pin_fault_h1", 8.0, 0.5, "fault", "pin_fault"),
+             Band("sun_tooth_fault_h1", 49.0, 0.5, "fault", "sun_tooth_fault"),
+             Band("crank_bearing_bpfo_h1", 90.0, 0.5, "bearing", "crank_bearing_bpfo")]
+    kept, own = _for_classes(bands, ["healthy", "pin_hole"])
+    assert [b.name for b in kept] == ["cycloid_mesh_h1", "pin_fault_h1"] and own == {"pin_fault"}
+    kept, own = _for_classes(bands, ["healthy", "cycloid_runout"])
+    assert [b.name for b in kept] == ["cycloid_mesh_h1"] and own == set()
+    assert _class_sources("pin_hole+crank_bearing_outer") == ("pin_fault", "crank_bearing_bpfo")

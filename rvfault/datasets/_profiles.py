@@ -46,7 +46,8 @@ import math
 
 from ..errors import ParameterError
 
-__all__ = ["parse_profiles", "SEGMENT_KEYS", "LOAD_KEYS", "MOTOR_KEYS"]
+__all__ = ["parse_profiles", "SEGMENT_KEYS", "LOAD_KEYS", "MOTOR_KEYS", "load_extremes",
+           "check_load_bounds", "PEAK_TORQUE_FACTOR", "MAX_INERTIA_RATIO"]
 
 _D = math.pi / 180.0
 #: Keys of each segment kind: scenario key -> (constructor argument, factor to SI).
@@ -158,6 +159,10 @@ def parse_profiles(c, doc: dict, names, ratio: float) -> tuple:
             if not isinstance(seg, dict):
                 c.fail(where, "must be an inline table", "write {kind = \"dwell\", ...}")
             kind = seg.get("kind")
+            if kind is None:
+                c.fail(f"{where}.kind", "missing: every segment names its kind",
+                       f"add kind = \"...\" with one of {', '.join(SEGMENT_KEYS)}, e.g. "
+                       "{kind = \"dwell\", duration_s = 0.2}")
             if kind not in SEGMENT_KEYS:
                 c.fail(f"{where}.kind", f"unknown kind {kind!r}",
                        f"use one of {', '.join(SEGMENT_KEYS)}")
@@ -167,6 +172,129 @@ def parse_profiles(c, doc: dict, names, ratio: float) -> tuple:
         prof = _build(c, f"{pre}segments", Sequence, {"segments": tuple(segs), "repeat": repeat})
         out.append(JointMotion(prof, load_objs[lname], motor, pname))
     return tuple(out)
+
+
+#: Largest peak joint torque of a profile, as a multiple of the reducer's rated output torque
+#: [-]: the bound of the constant-speed grid (``operating.loads`` <= 3); the RV-E catalogue
+#: allows 2.5x rated while starting and stopping and 5x momentarily (an emergency stop).
+PEAK_TORQUE_FACTOR = 3.0
+#: Largest ratio of the load inertia seen by the motor (link and payload inertia / i^2) to the
+#: rotor inertia [-]: servo makers rate a speed loop for 10-30x; above it the loop's bandwidth
+#: and the motor current are not what the [motor] table describes.
+MAX_INERTIA_RATIO = 30.0
+
+
+def load_extremes(motion, ratio: float) -> dict:
+    """The largest joint torque and inertia ratio of a profile run.
+
+    ``peak_joint_torque_Nm``: max over the profile of |T_L(t, θ, θ̇) + J(t) θ̈_out| [N·m],
+    the torque the reducer's output carries (gravity, friction, inertia, payload);
+    ``inertia_ratio``: max over t of ``J(t) / i²`` over the motor's rotor inertia [-].
+    """
+    import numpy as np
+
+    from ..dynamics.drive.profiles import evaluate, pieces
+
+    P = pieces(motion.profile)
+    t = np.concatenate([np.linspace(0.0, P.end, 20001), P.t0])
+    k = evaluate(motion.profile, t)
+    from ..dynamics.drive.joint import COULOMB_SMOOTHING, GRAVITY
+
+    L = motion.load
+    on = t >= L.payload_time
+    cos = np.cos(k.angle + L.angle_offset)
+    parts = {                                  # scenario key -> its torque [N·m]
+        "constant_Nm": np.full_like(t, L.constant),
+        "mass_kg": L.mass * L.arm * GRAVITY * cos,
+        "payload_kg": L.payload_mass * L.payload_arm * on * (GRAVITY * cos
+                                                             + L.payload_arm * k.acceleration),
+        "coulomb_Nm": L.coulomb * np.tanh(k.speed / COULOMB_SMOOTHING),
+        "viscous_Nm_s_per_rad": L.viscous * k.speed,
+        "link_inertia_kg_m2": L.link_inertia * k.acceleration,
+    }
+    torque = sum(parts.values())
+    i = int(np.argmax(np.abs(torque)))
+    return {"peak_joint_torque_Nm": float(abs(torque[i])),
+            "peak_key": max(parts, key=lambda q: abs(parts[q][i])),
+            "inertia_ratio": float(np.max(L.inertia(t)) / ratio ** 2
+                                   / motion.motor.rotor_inertia)}
+
+
+def check_load_bounds(c, motions, ratio: float, rated_input_torque: float,
+                      allow: bool, load_names: dict) -> dict:
+    """Refuse a profile whose joint load is beyond what the reducer and the motor are rated for
+    (:data:`PEAK_TORQUE_FACTOR` x the rated output torque, :data:`MAX_INERTIA_RATIO`), naming
+    the load key; ``allow`` (``operating.allow_overload = true``) accepts it. Returns the
+    extremes of each profile (the card states them)."""
+    rated_out = rated_input_torque * ratio
+    out = {}
+    for m in motions:
+        x = load_extremes(m, ratio)
+        out[m.name] = dict(x, rated_output_torque_Nm=rated_out)
+        if allow:
+            continue
+        lname = load_names.get(m.name, "<name>")
+        if x["inertia_ratio"] > MAX_INERTIA_RATIO:
+            key = ("payload_kg" if m.load.payload_mass * m.load.payload_arm ** 2
+                   > m.load.link_inertia else "link_inertia_kg_m2")
+            c.fail(f"load.{lname}.{key}", f"profile {m.name}: the motor sees "
+                   f"{x['inertia_ratio']:.4g} x its rotor inertia (J / i² over "
+                   f"motor.rotor_inertia_kg_m2; at most {MAX_INERTIA_RATIO:g} x)",
+                   f"lower link_inertia_kg_m2 + payload_kg·payload_arm_m² to at most "
+                   f"{_floor4(MAX_INERTIA_RATIO * m.motor.rotor_inertia * ratio ** 2):g} "
+                   "kg·m², "
+                   "raise motor.rotor_inertia_kg_m2, or set operating.allow_overload = true to "
+                   "simulate it anyway (the dataset card records it)")
+        if x["peak_joint_torque_Nm"] > PEAK_TORQUE_FACTOR * rated_out:
+            peak = x["peak_joint_torque_Nm"]
+            c.fail(f"load.{lname}.{x['peak_key']}", f"profile {m.name} loads the joint with "
+                   f"up to {peak:.4g} N·m, {peak / rated_out:.3g} x the reducer's rated "
+                   f"{rated_out:.4g} N·m (at most {PEAK_TORQUE_FACTOR:g} x: the bound of "
+                   "operating.loads)",
+                   f"lower the load (mass_kg, arm_m, payload_kg, link_inertia_kg_m2, friction) "
+                   f"or the profile's acceleration, or set operating.allow_overload = true to "
+                   "simulate it anyway (the dataset card records it)")
+    return out
+
+
+def profile_facts(scenario) -> dict | None:
+    """What the card says of each profile of a scenario (None at constant speed): duration,
+    input speed range, reversals, whether it holds one constant speed, the peak joint torque
+    against the rated one, the inertia ratio, and whether the scenario allows an overload."""
+    import numpy as np
+
+    from ..dynamics.drive.profiles import Constant, evaluate, pieces
+
+    if not scenario.profiles:
+        return None
+    ratio = scenario.design().geometry.ratio
+    rows = []
+    for m in scenario.profiles:
+        P = pieces(m.profile)
+        t = np.concatenate([np.linspace(0.0, P.end, 20001), P.t0])
+        t.sort()
+        rpm = evaluate(m.profile, t).speed * ratio * 60 / (2 * math.pi)
+        moving = rpm[np.abs(rpm) > 1e-6 * max(np.abs(rpm).max(), 1e-30)]
+        segs = getattr(m.profile, "segments", ())
+        constant = (bool(segs) and all(isinstance(g, Constant) for g in segs)
+                    and len({g.speed for g in segs}) == 1)
+        x = load_extremes(m, ratio)
+        rows.append({"profile": m.name, "duration_s": float(P.end), "constant_speed": constant,
+                     "input_rpm_min": float(np.abs(rpm).min()),
+                     "input_rpm_max": float(np.abs(rpm).max()),
+                     "reversals": int(np.count_nonzero(np.diff(np.sign(moving)) != 0)),
+                     "peak_joint_torque_Nm": x["peak_joint_torque_Nm"],
+                     "rated_output_torque_Nm": float(scenario.rated_torque * ratio),
+                     "inertia_ratio": x["inertia_ratio"]})
+    return {"allow_overload": bool(scenario.allow_overload), "profiles": rows}
+
+
+def _floor4(x: float) -> float:
+    """``x`` rounded down to 4 significant digits (a bound that, written back, still holds)."""
+    if x <= 0:
+        return x
+    q = 10.0 ** (math.floor(math.log10(x)) - 3)
+    return math.floor(x / q) * q
 
 
 def peak_input_rpm(motion, ratio: float) -> float:

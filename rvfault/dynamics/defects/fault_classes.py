@@ -275,8 +275,11 @@ def draw_equivalent_errors(rng: np.random.Generator, spec: FaultSpec = FaultSpec
     if not isinstance(spec, FaultSpec):
         raise ParameterError("spec", f"expected a FaultSpec, got {type(spec).__name__}",
                              "pass rvfault.dynamics.defects.fault_classes.FaultSpec(...)")
-    if not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance)
-            and 0 <= tolerance <= max_severity(["pin_hole"])):
+    if isinstance(n_discs, bool) or not isinstance(n_discs, (int, np.integer)) or n_discs < 1:
+        raise ParameterError("n_discs", f"must be a whole number >= 1, got {n_discs!r}",
+                             "pass e.g. n_discs=2")
+    if (isinstance(tolerance, bool) or not isinstance(tolerance, (int, float, np.floating))
+            or not (math.isfinite(tolerance) and 0 <= tolerance <= max_severity(["pin_hole"]))):
         raise ParameterError("tolerance", f"must lie in [0, {max_severity(['pin_hole']):.2f}], "
                              f"got {tolerance!r}", "give the healthy spread as a multiple of "
                              "the typical δ, e.g. 1.0")

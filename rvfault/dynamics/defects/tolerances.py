@@ -294,9 +294,11 @@ def calibration_shape() -> TolerancePreset:
 
 
 #: Scale of :func:`calibration_shape` fitted on rv81 (``benchmarks/calibrate_tolerances.py``:
-#: 1.142 on 10 units): the geometric mean of the means of the orders 39 and 40 over healthy units
-#: equals the measured 2.15 arcsec.
-CALIBRATION_SCALE = 1.14
+#: 0.6416 on 10 units, floating discs and selectively assembled pins; 1.142 when the discs
+#: followed their eccentrics and the units were built pinched, their preload flattening the
+#: lines): the geometric mean of the means of the orders 39 and 40 over healthy units equals
+#: the measured 2.15 arcsec.
+CALIBRATION_SCALE = 0.64
 
 
 def _calibrated() -> TolerancePreset:
@@ -431,6 +433,15 @@ def draw_part_errors(rng: np.random.Generator, preset, geometry, fault="healthy"
     """
     from .local_faults import LOCAL_CLASSES, draw_local
 
+    if not isinstance(rng, np.random.Generator):
+        raise ParameterError("rng", f"must be a numpy.random.Generator, got {rng!r}",
+                             "pass e.g. numpy.random.default_rng(0) (or a child of the "
+                             "dataset's SeedSequence)")
+    if not all(hasattr(geometry, a) for a in ("n_pins", "cycloid_teeth", "n_cranks",
+                                               "n_discs", "pin_circle_radius")):
+        raise ParameterError("geometry", f"must be a reducer Geometry, got {geometry!r}",
+                             "pass e.g. rvfault.reducer_example()"
+                             ".geometry")
     p = get_tolerances(preset)
     every = _faults(fault)
     local = tuple(c for c in every if c in LOCAL_CLASSES)
