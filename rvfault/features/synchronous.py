@@ -56,8 +56,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CLASS_SHAFTS", "class_periods", "SHAFTS", "MIN_WINDOW_REVS", "MIN_RECORD_REVS", "REFERENCE_CHANNELS",
-           "shaft_orders", "mesh_orders", "shaft_scopes", "metric_names",
+__all__ = ["CLASS_SHAFTS", "class_periods", "SHAFTS", "MIN_WINDOW_REVS", "MIN_RECORD_REVS",
+           "REFERENCE_CHANNELS", "shaft_orders", "mesh_orders", "shaft_scopes", "metric_names",
            "input_angle", "synchronous_features"]
 
 SHAFTS = ("input", "sun", "crank", "pin_pass", "output")

@@ -167,8 +167,9 @@ def evaluate_monitoring(df, n_splits: int = 4, seed: int = 0, columns=None) -> d
         Xc = X[m]
         n_groups = len(np.unique(g[y]))
         k = min(n_splits, n_groups)
-        res = {"supervised": [], "novelty": [], "runs": {"repeats": int(len(np.unique(run[m][~y]))),
-                                                         "changed": int(len(np.unique(run[m][y])))}}
+        res = {"supervised": [], "novelty": [],
+               "runs": {"repeats": int(len(np.unique(run[m][~y]))),
+                        "changed": int(len(np.unique(run[m][y])))}}
         if k >= 2:
             cv = StratifiedGroupKFold(n_splits=k, shuffle=True,
                                       random_state=derive_seed(seed, "monitor", c) % 2**31)

@@ -27,7 +27,8 @@ def _toy(n=40, seed=0):
     t = np.arange(128) / 128
     y = np.array(["a", "b"] * (n // 2))
     f = np.where(y == "a", 5, 9)[:, None]
-    x1 = np.sin(2 * np.pi * f * t + rng.uniform(0, 6.3, (n, 1))) + 0.3 * rng.standard_normal((n, 128))
+    x1 = (np.sin(2 * np.pi * f * t + rng.uniform(0, 6.3, (n, 1)))
+          + 0.3 * rng.standard_normal((n, 128)))
     x2 = 0.3 * rng.standard_normal((n, 128))
     return np.hstack([x1, x2]), y
 
