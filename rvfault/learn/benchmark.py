@@ -68,9 +68,12 @@ class BenchmarkReport:
             return None
         best = rows.sort_values("accuracy_mean", ascending=False, kind="stable").iloc[0]
         chance = best["chance_accuracy_mean"]
+        bal = best.get("balanced_accuracy_mean")
         return {"split": split, "baseline": str(best["baseline"]),
                 "accuracy_mean": float(best["accuracy_mean"]),
                 "accuracy_std": float(best["accuracy_std"]),
+                "balanced_accuracy_mean": None if bal is None or bal != bal else float(bal),
+                "at_or_below_chance": bool(best.get("at_or_below_chance", False)),
                 "chance_accuracy_mean": None if chance is None or chance != chance
                 else float(chance)}
 
@@ -93,9 +96,18 @@ class BenchmarkReport:
         return self.result.to_pandas()
 
 
+def _notes(progress):
+    """A callback of one line of text to the benchmark's ``progress`` (None if none)."""
+    if progress is None:
+        return None
+    from ..datasets.generation import Progress
+
+    return lambda line: progress(Progress(0, 0, 0.0, unit="fit", note=line))
+
+
 def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=False,
                   seed=0, overwrite=False, jobs=1, chance=True, baselines=None,
-                  plots=True, progress=None) -> BenchmarkReport:
+                  plots=True, progress=None, timeseries=(), dataset=None) -> BenchmarkReport:
     """Load the feature table, evaluate every baseline on every split, write the report.
 
     Parameters
@@ -117,6 +129,12 @@ def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=F
         Names of the specs to run (default all).
     plots : bool
         Also write PNG figures (needs matplotlib).
+    timeseries : sequence of str
+        Time-series baselines on the raw windows (:mod:`rvfault.learn.timeseries`:
+        ``minirocket``, ``cnn1d``; each needs its extra), under the same splits; they need
+        the dataset: ``dataset``, default the table's directory.
+    dataset : path-like, optional
+        The dataset directory whose raw windows the time-series baselines read.
     progress : callable, optional
         Receives one line of progress at a time; nothing is printed otherwise.
 
@@ -131,7 +149,7 @@ def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=F
     evaluate, write. A destination that cannot take the report is refused before any fitting.
     """
     from .._io import sha256_file
-    from ..features.schema import load_feature_table
+    from ..features.schema import load_feature_table, validate_table
     from .classifiers import load_specs
     from .evaluate import evaluate
     from .report import check_report_destination, report_bytes, write_report
@@ -153,6 +171,20 @@ def run_benchmark(path, classifiers=None, report=None, splits=SPLITS, *, quick=F
     result = evaluate(df, specs, names, quick=quick, seed=seed, jobs=jobs, chance=chance,
                       source=str(table), progress=progress)
     result.dataset["sha256"] = sha256_file(table)
+    if timeseries:
+        from .timeseries import evaluate_timeseries
+
+        ts, descr = evaluate_timeseries(table.parent if dataset is None else dataset,
+                                        validate_table(df, str(table)), list(timeseries),
+                                        names, seed=seed, quick=quick,
+                                        progress=_notes(progress), table_path=table)
+        result.results.extend(ts)
+        result.baselines.extend(descr)
+    from .monitoring import evaluate_monitoring
+
+    mon = evaluate_monitoring(df, seed=seed)      # a table with baseline twins only
+    if mon:
+        result.monitoring.update(mon)
     files = write_report(result, report, overwrite=overwrite, plots=plots)
     notes = tuple(files.pop("notes"))
     return BenchmarkReport(result=result, directory=report, files=files, notes=notes)

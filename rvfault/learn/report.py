@@ -8,8 +8,8 @@ directory:
 * ``benchmark.json``: every number of the report, and the list of files of the report
   (``"files"``): the record of what rvfault wrote there;
 * ``results.csv``, ``accuracy_vs_snr.csv``, ``confusion/<baseline>__<split>.csv``;
-* with matplotlib, ``confusion/<baseline>__<split>.png`` and ``accuracy_vs_snr.png``
-  (:mod:`rvfault.plots`).
+* with matplotlib, ``confusion/<baseline>__<split>.png``, ``recall_<split>.png`` (per-class
+  recall of every baseline) and ``accuracy_vs_snr.png`` (:mod:`rvfault.plots`).
 
 Nothing of the user's is removed: a new report replaces only the files the previous report
 recorded in its ``benchmark.json``; any other file in the directory survives. A non-empty
@@ -94,6 +94,89 @@ def _kind_table(d: dict, split: str) -> list:
     return L + [""]
 
 
+def _plot_recall(d: dict, split: str):
+    """Grouped bars: per-class recall (mean over folds) of every baseline on one split."""
+    from matplotlib.figure import Figure
+
+    res = [r for r in d["results"] if r["split"] == split]
+    if not res:
+        return None
+    classes = list(d["classes"])
+    fig = Figure(figsize=(max(6.4, 0.9 * len(classes) + 2), 3.8), layout="constrained")
+    ax = fig.subplots()
+    w = 0.8 / len(res)
+    x = np.arange(len(classes))
+    for i, r in enumerate(res):
+        v = [(r["summary"]["recall"].get(c) or {}).get("mean") for c in classes]
+        ax.bar(x + (i - (len(res) - 1) / 2) * w, [np.nan if a is None else a for a in v],
+               width=w, label=r["baseline"])
+    ax.set_xticks(x, classes, rotation=30, ha="right", fontsize=7)
+    ax.set_ylim(0, 1.02)
+    ax.set_ylabel("recall (mean over folds)")
+    ax.axhline(1.0 / max(len(classes), 1), color="k", linestyle=":", lw=0.8,
+               label="1/K (chance)")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=6, ncol=3)
+    ax.set_title(f"per-class recall, split `{split}`", fontsize=9)
+    return fig
+
+
+def _monitoring_section(d: dict) -> list:
+    """Markdown: cross-unit diagnosis and change detection on a monitored unit, per class."""
+    mon = d.get("monitoring") or {}
+    if not mon.get("classes"):
+        return []
+    unit = [r for r in d["results"] if r["split"] == "unit"]
+    best = max(unit, key=lambda r: r["summary"]["balanced_accuracy"]["mean"] or 0.0,
+               default=None)
+    lk = mon["leakage_check"]
+    L = ["## Two tasks side by side: cross-unit diagnosis and change on a monitored unit", "",
+         f"Monitored units: {len(mon['units'])} (each with a baseline run and healthy "
+         f"repeats). Change features against the unit's own baseline; folds grouped by unit "
+         f"(leakage check {'PASSED' if lk['passed'] else 'FAILED'} on {lk['folds_checked']} "
+         "folds). Cross-unit columns: the `unit` split's baseline with the best balanced "
+         f"accuracy ({best['baseline'] if best else 'n/a'}): recall and fault-vs-healthy AUROC "
+         "on units never seen in training. Monitored columns: AUROC of the class's faulted "
+         "runs against the healthy repeats, supervised (logistic regression on the change "
+         "features) and novelty (mean squared robust z against the training units' healthy "
+         "repeats, no fault seen).", "",
+         "| class | cross-unit recall | cross-unit AUROC | monitored AUROC (supervised) | "
+         "monitored AUROC (novelty) | feature carrying the change (in-sample AUROC) |",
+         "|---|---:|---:|---:|---:|---|"]
+
+    def f(v):
+        return "n/a" if v is None else f"{v:.2f}"
+
+    for c, m in mon["classes"].items():
+        rec = auc = None
+        if best is not None:
+            rec = (best["summary"]["recall"].get(c) or {}).get("mean")
+            auc = ((best["summary"].get("detection_auroc") or {}).get(c) or {}).get("mean")
+        bf = m["best_feature"]
+        L.append(f"| {c} | {f(rec)} | {f(auc)} | {_fmt(m['supervised'], 2)} | "
+                 f"{_fmt(m['novelty'], 2)} | `{bf['name']}` ({f(bf['auroc_either_direction'])})"
+                 " |")
+    return L + [""]
+
+
+def _detection_table(d: dict, split: str) -> list:
+    """Markdown rows: fault-vs-healthy AUROC per class (mean over folds) of every baseline."""
+    res = [r for r in d["results"] if r["split"] == split
+           and r["summary"].get("detection_auroc")]
+    if not res:
+        return []
+    faults = [c for c in d["classes"] if c != "healthy"]
+    L = ["Detection, fault vs healthy (AUROC of the score 1 - P(healthy) on the test rows of "
+         "the class and of healthy; mean over the folds holding both; 0.5 = chance):", "",
+         "| baseline | " + " | ".join(faults) + " |", "|---|" + "---:|" * len(faults)]
+    for r in res:
+        a = r["summary"]["detection_auroc"]
+        L.append(f"| {r['baseline']} | " + " | ".join(
+            "n/a" if (a.get(c) or {}).get("mean") is None else f"{a[c]['mean']:.2f}"
+            for c in faults) + " |")
+    return L + [""]
+
+
 def _markdown(d: dict, files: dict, notes: list) -> str:
     ds = d["dataset"]
     L = ["# rvfault benchmark report", "",
@@ -129,17 +212,28 @@ def _markdown(d: dict, files: dict, notes: list) -> str:
           "the features).", ""]
     for s in d["splits"]:
         L += [f"### Split `{s['name']}`", "",
-              "| baseline | accuracy | macro-F1 | chance accuracy | chance macro-F1 | prior |",
-              "|---|---|---|---|---|---:|"]
+              "| baseline | accuracy | balanced accuracy | macro-F1 | chance accuracy | "
+              "chance balanced | chance macro-F1 | prior | vs chance |",
+              "|---|---|---|---|---|---|---|---:|---|"]
         for r in d["results"]:
             if r["split"] != s["name"]:
                 continue
             ch = r.get("chance") or {}
             pr = ch.get("expected_accuracy")
+            flag = r.get("chance_level") or {}
             L.append(f"| {r['baseline']} | {_fmt(r['summary']['accuracy'])} | "
+                     f"{_fmt(r['summary'].get('balanced_accuracy'))} | "
                      f"{_fmt(r['summary']['macro_f1'])} | {_fmt(ch.get('accuracy'))} | "
+                     f"{_fmt(ch.get('balanced_accuracy'))} | "
                      f"{_fmt(ch.get('macro_f1'))} | "
-                     f"{'n/a' if pr is None else f'{pr:.3f}'} |")
+                     f"{'n/a' if pr is None else f'{pr:.3f}'} | "
+                     f"{'**AT OR BELOW CHANCE**' if flag.get('at_or_below_chance') else 'above'}"
+                     " |")
+        flagged = [(r["baseline"], r["chance_level"]["why"]) for r in d["results"]
+                   if r["split"] == s["name"] and (r.get("chance_level") or {}).get(
+                       "at_or_below_chance")]
+        if flagged:
+            L += [""] + [f"- **{b}** is at or below chance: {'; '.join(w)}." for b, w in flagged]
         L += ["", "Per-class recall (mean over folds):", "",
               "| baseline | " + " | ".join(d["classes"]) + " |",
               "|---|" + "---:|" * len(d["classes"])]
@@ -150,7 +244,16 @@ def _markdown(d: dict, files: dict, notes: list) -> str:
                     "n/a" if rec[c]["mean"] is None else f"{rec[c]['mean']:.2f}"
                     for c in d["classes"]) + " |")
         L.append("")
+        if f"recall_{s['name']}_png" in files:
+            best = max((r for r in d["results"] if r["split"] == s["name"]),
+                       key=lambda r: r["summary"]["balanced_accuracy"]["mean"] or 0.0)
+            png = files[f"recall_{s['name']}_png"]
+            L += [f"![per-class recall, split {s['name']}]({png})", "",
+                  f"![confusion matrix of {best['baseline']}, split {s['name']}]"
+                  f"(confusion/{best['baseline']}__{s['name']}.png)", ""]
+        L += _detection_table(d, s["name"])
         L += _kind_table(d, s["name"])
+    L += _monitoring_section(d)
     snr_rows = [r for r in d["results"] if r["split"] in ("run", "snr")]
     levels = list(snr_rows[0]["by_snr"]) if snr_rows else []
     if len(levels) > 1:
@@ -338,6 +441,11 @@ def _write_files(result, out, plots):
                                                title=f"{r['baseline']} / {r['split']}"),
                               conf / f"{stem}.png")
                 written.append(f"confusion/{stem}.png")
+            for split in dict.fromkeys(r["split"] for r in d["results"]):
+                fig = _plot_recall(d, split)
+                if fig is not None:
+                    P.save_figure(fig, out / f"recall_{split}.png")
+                    files[f"recall_{split}_png"] = f"recall_{split}.png"
             curves = {}
             for r in d["results"]:
                 if r["split"] in ("run", "snr") and len(r["by_snr"]) > 1:
