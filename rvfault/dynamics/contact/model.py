@@ -43,8 +43,10 @@ equations without the inertia and damping terms, by Newton's method on the conta
 (s_k, u_k) of each disc: the rest is linear and is eliminated exactly.
 
 Neglected: the disc's centrifugal and Coriolis terms in the frame that turns with ê_k
-(``m Ω_c² u`` against the radial stiffness: rv81 at 3000 rpm input, Ω_c = 157 rad/s, m = 0.9 kg,
-2.2e4 N/m against 1.4e8 N/m, 2e-4), and the translational inertia of cranks and carrier.
+(``m Ω_c² u`` against the radial stiffness: rv81 at 3000 rpm input, cranks at Ω_c = 157 rad/s,
+m = 0.68 kg: 1.7e4 N/m against its radial elements' 1.1e9 N/m, 2e-5; the Coriolis term
+``2 m Ω_c u̇`` couples the two translations with 214 N·s/m, against the bearings' critical
+damping ``2√(k m)`` = 5.4e4 N·s/m, 0.4 %), and the translational inertia of cranks and carrier.
 
 Examples
 --------
