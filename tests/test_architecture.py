@@ -204,9 +204,10 @@ def test_every_dynamics_module_is_in_a_wing():
             assert f"``{mod}``" in doc, f"{init}: the docstring does not name ``{mod}``"
 
 
-def test_dynamics_wings_import_downwards_only():
+def wing_violations(edges):
+    """The (importer, line, imported) edges inside rvfault.dynamics that break the wing order."""
     bad = []
-    for module, line, target in internal_edges():
+    for module, line, target in edges:
         if module not in DYNAMICS or target not in DYNAMICS:
             continue
         a, b = wing_of(module), wing_of(target)
@@ -218,11 +219,19 @@ def test_dynamics_wings_import_downwards_only():
         elif {a, b} == {"linear", "contact"}:
             bad.append(f"{where(module, line)}: {module} imports {target}: the linear and the "
                        "contact model must not import each other")
+    return bad
+
+
+def test_dynamics_wings_import_downwards_only():
+    bad = wing_violations(internal_edges())
     assert not bad, "\n".join(bad)
 
 
 def test_the_wing_contract_sees_a_violation():
-    # the contract is only as good as its ranks: the old layout had the contact solver import
-    # the presets (a wing above it); that edge must be reported as pointing up
-    assert WING_RANK["presets"] > WING_RANK["contact"] > WING_RANK["assembly"]
-    assert WING_RANK["linear"] == WING_RANK["contact"]
+    # the contract is only as good as its checker: the old layout had the contact solver import
+    # the presets (a wing above it), and linear and contact importing each other is refused
+    fake = [("rvfault.dynamics.contact.solver", 1, "rvfault.dynamics.presets"),
+            ("rvfault.dynamics.linear.solver", 1, "rvfault.dynamics.contact.model"),
+            ("rvfault.dynamics.contact.model", 1, "rvfault.dynamics.assembly.matrices")]
+    bad = wing_violations(fake)
+    assert len(bad) == 2 and "higher wing" in bad[0] and "must not import" in bad[1]

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import element_errors, pack_errors, run_mesh_stiffness
-from .model import ContactSystem, error_force, pin_loads, pin_terms, radial_arms
+from .model import ContactSystem, error_force, pin_terms, radial_arms
 
 __all__ = ["stiffness_budget"]
 
@@ -65,7 +65,6 @@ def stiffness_budget(system: ContactSystem, rated_input_torque: float, crank_par
     from .statics import _angles_over_mesh_period, _solve_static
 
     g, st = system.geometry, system.stage
-    nd, nc = g.n_discs, g.n_cranks
     err = errors if errors is not None else pack_errors(None, g)
     angles = _angles_over_mesh_period(system, n_angles)
     elem = element_errors(system, err, angles, load=np.array([rated_input_torque]))

@@ -117,7 +117,9 @@ def _cached_grade(system, unit, rated_input_torque, step):
 
     parts = b"".join(np.ascontiguousarray(getattr(unit, f), dtype=float).tobytes()
                      for f in FIELD_UNITS)
-    key = (id(system), rated_input_torque, step, parts)
+    # the system itself, not its id: the key keeps it alive, so an evicted system's id cannot be
+    # reused by another one (ContactSystem hashes by identity)
+    key = (system, rated_input_torque, step, parts)
     if key not in _GRADES:
         if len(_GRADES) > 256:
             _GRADES.clear()
