@@ -260,3 +260,38 @@ def test_a_scheduler_without_the_dask_backend_is_one_line(tiny_dataset, capsys, 
     assert main([command, target, "--scheduler", "tcp://127.0.0.1:8786"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--scheduler" in err and "--backend dask" in err
+
+
+def _worker_logger_drops(message: str) -> bool:
+    """In a worker: whether its ``distributed.worker`` logger drops an ERROR ``message``."""
+    import logging
+
+    log = logging.getLogger("distributed.worker")
+    rec = log.makeRecord(log.name, logging.ERROR, __file__, 0, message, (), None)
+    return not log.filter(rec)
+
+
+def test_a_local_cluster_closes_without_a_heartbeat_traceback(monkeypatch):
+    """dask/distributed#7105: a worker's heartbeat in flight while rvfault closes its own local
+    cluster logs a CommClosedError traceback (seen once after the full-size benchmark table).
+    The race is rare; what could fail is the quieting: installed on every worker process
+    before the client closes, dropping only the heartbeat record, and not while the cluster
+    works."""
+    from rvfault.datasets import _workers
+
+    heartbeat = "Failed to communicate with scheduler during heartbeat."
+    seen = {}
+    with _workers.dask_client(2) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        seen["working"] = client.run(_worker_logger_drops, heartbeat)
+        real_close = client.close
+
+        def close(*args, **kwargs):
+            seen["heartbeat"] = client.run(_worker_logger_drops, heartbeat)
+            seen["other"] = client.run(_worker_logger_drops, "Compute Failed")
+            return real_close(*args, **kwargs)
+
+        monkeypatch.setattr(client, "close", close)
+    assert list(seen["working"].values()) == [False, False]     # a working cluster logs it
+    assert list(seen["heartbeat"].values()) == [True, True]     # closing: both workers quiet
+    assert list(seen["other"].values()) == [False, False]       # and nothing else is dropped

@@ -11,6 +11,10 @@ does, atomically).
   scenario of millions of batches starts at once and holds little memory.
 * A dask scheduler address is checked (syntax, then a TCP connection with a 3 s timeout) before
   anything starts.
+* A local dask cluster that rvfault started shuts down quietly: a worker whose heartbeat is in
+  flight while the cluster closes logs a ``CommClosedError`` traceback (dask/distributed#7105,
+  open); its workers drop that one message once rvfault has started to close the cluster, and
+  nothing else (:class:`ShutdownHeartbeatFilter`).
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ from ..errors import ParameterError
 
 __all__ = ["execute", "worker_init", "check_scheduler", "check_backend", "check_parallel",
            "dask_client", "worker_name",
-           "worker_memory_limits", "WATCHDOG_PERIOD_S"]
+           "worker_memory_limits", "ShutdownHeartbeatFilter", "WATCHDOG_PERIOD_S"]
 
 #: Seconds between two checks by a worker that its parent is alive.
 WATCHDOG_PERIOD_S = 0.5
@@ -245,6 +249,44 @@ def execute(fn, tasks, jobs: int, backend: str, scheduler, preflight=None):
 #: ``distributed.nanny.pre-spawn-environ``; an environment variable cannot unset it).
 TRIM_KEY = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
 
+#: The logger and the message of a worker's failed heartbeat (distributed.worker.Worker.heartbeat).
+HEARTBEAT_LOGGER = "distributed.worker"
+HEARTBEAT_MESSAGE = "Failed to communicate with scheduler during heartbeat"
+
+
+class ShutdownHeartbeatFilter:
+    """A :mod:`logging` filter that drops a worker's "failed to communicate with scheduler
+    during heartbeat" record, and passes every other record.
+
+    Installed on the workers of a local cluster only when rvfault closes that cluster: a
+    heartbeat in flight then meets a closed connection, which is the shutdown, not a fault
+    (dask/distributed#7105). A heartbeat that fails while the cluster works is still logged.
+
+    Examples
+    --------
+    >>> import logging
+    >>> f = ShutdownHeartbeatFilter()
+    >>> rec = lambda msg: logging.LogRecord("distributed.worker", logging.ERROR, "", 0, msg, (), None)
+    >>> f.filter(rec("Failed to communicate with scheduler during heartbeat."))
+    False
+    >>> f.filter(rec("Compute Failed"))
+    True
+    """
+
+    def filter(self, record) -> bool:
+        return not str(record.msg).startswith(HEARTBEAT_MESSAGE)
+
+
+def quiet_heartbeat_at_shutdown() -> bool:
+    """In a worker: install :class:`ShutdownHeartbeatFilter` on the worker's logger (once).
+    Returns True when it is installed."""
+    import logging
+
+    log = logging.getLogger(HEARTBEAT_LOGGER)
+    if not any(isinstance(f, ShutdownHeartbeatFilter) for f in log.filters):
+        log.addFilter(ShutdownHeartbeatFilter())
+    return True
+
 
 @contextlib.contextmanager
 def dask_client(jobs: int, scheduler=None):
@@ -288,6 +330,9 @@ def dask_client(jobs: int, scheduler=None):
     try:
         yield client
     finally:
+        if cluster is not None:                # ours to close: its workers close quietly
+            with contextlib.suppress(Exception):   # a worker already gone: nothing to quiet
+                client.run(quiet_heartbeat_at_shutdown)
         client.close()
         if cluster is not None:
             cluster.close()
