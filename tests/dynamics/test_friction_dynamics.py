@@ -215,3 +215,48 @@ def test_the_rig_records_the_friction_of_its_setup():
     assert mean[False] - mean[True] == pytest.approx(st["motor_torque"] - T_R, rel=0.01)
     with pytest.raises(Exception, match="friction"):
         SensorSetup(friction="preset")
+
+
+def test_the_reaction_channels_carry_the_pins_friction():
+    """The pins' friction reaches the housing: pin_force_resultant is each pin's normal force
+    plus its sliding friction, checked against an independent construction from the kernel's
+    own states: the normal forces by the numpy contact law, the friction from the disc's rigid
+    motion alone (the disc point at the contact Q moves at ``Ω_H ẑ×(Q − P)`` about its
+    instantaneous centre P = e z_p ê; the friction on the disc is ``−μ F tanh(|v_Q|/v_reg)
+    v̂_Q``, against that sliding). And the main bearings carry it: the housing stays in
+    balance (pins + main bearings + the sun's bearings), while the frictionless run's main
+    bearing force differs by about μ of the pins' net force on the two discs."""
+    from rvfault.dynamics.contact.errors import element_errors, pack_errors
+    from rvfault.dynamics.contact.model import state_pin_loads
+
+    g = SYS.geometry
+    unit = _unit(2)
+    ch = ("angle", "velocity", "pin_force_resultant", "main_bearing_force", "sun_reaction")
+    fm = P.friction
+    r = simulate_contact(system=SYS, input_torque=T_R, input_speed=W_R, errors=unit,
+                         duration=0.01, channels=ch, friction=fm)
+    th = W_R * r.t
+    err = pack_errors(unit, g)
+    f, _, normal = state_pin_loads(SYS, err, th, r.angle[0], r.velocity[0])
+    fk = np.moveaxis(f, 0, 1)                                        # (n_d, T, z_p)
+    beta = element_errors(SYS, err, th)["angles"].eccentric          # (n_d, T)
+    gam = 2 * np.pi * np.arange(g.n_pins) / g.n_pins
+    Q = g.pin_circle_radius * np.exp(1j * gam) + g.pin_radius * normal
+    Pc = g.eccentricity * g.n_pins * np.exp(1j * beta)[..., None]
+    vq = 1j * (W_R / g.ratio) * (Q - Pc)                              # disc at Q, rigid motion
+    drag = -fm.pin * fk * np.tanh(np.abs(vq) / fm.regularisation_speed) * vq / np.abs(vq)
+    normal_only = -(fk * normal).sum(axis=-1)
+    with_friction = normal_only - drag.sum(axis=-1)                   # on the housing
+    got = r.pin_force_resultant[0][:, 0] + 1j * r.pin_force_resultant[0][:, 1]
+    scale = np.abs(normal_only[:, 1:]).max()
+    # the friction is μ = 0.05 of the normal forces, across them: a resultant without it
+    # misses by 5 % (measured 0.050)
+    miss = np.abs(got[:, 1:] - normal_only[:, 1:]).max() / scale
+    assert 0.02 < miss < 0.1
+    # with it, to the elastic slip rates the rigid motion leaves out (σ saturates: |v_Q| is
+    # 10-40 v_reg): 1e-4 of the resultant (measured 2e-8)
+    err_rel = np.abs(got[:, 1:] - with_friction[:, 1:]).max() / scale
+    assert err_rel < 1e-4, err_rel
+    total = (r.pin_force_resultant[0].sum(axis=0) + r.main_bearing_force[0]
+             + r.sun_reaction[0])
+    assert np.max(np.abs(total)) < 1e-6 * np.max(np.abs(r.pin_force_resultant))

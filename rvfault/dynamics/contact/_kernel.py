@@ -1450,8 +1450,15 @@ def newmark_batch(drive, lin, el, stg, runs, out, fric):
                         f = kn * d + cn * (li * sdk + mi * udk) * min(1.0, d / ramp)
                         f = f if (d > 0.0) & (f > 0.0) else 0.0
                         fpin[i] = f
-                        px_ += f * nx[k, i]
-                        py_ += f * ny[k, i]
+                        if fon:
+                            # and the friction σμF t̂ (t̂ = ẑ×n̂), σμ of this state's slip rate
+                            # (set after the step): the pin's whole force on the disc
+                            sgm = f_sig[r, k, i]
+                            px_ += f * (nx[k, i] - sgm * ny[k, i])
+                            py_ += f * (ny[k, i] + sgm * nx[k, i])
+                        else:
+                            px_ += f * nx[k, i]
+                            py_ += f * ny[k, i]
                         peak = max(peak, f)
                         back += 1.0 if (f > 0.0) & (li * sgn < 0.0) else 0.0
                     if pin_peak.shape[0] > 0:

@@ -168,21 +168,27 @@ class ContactResult:
     motor_torque : ndarray (R, 1, n_t)
         Torque of the speed-held motor on the input shaft [N·m].
     pin_force_resultant : ndarray (R, n_d, 2, n_t)
-        Resultant force of disc k's pin contacts on the housing, x and y, housing frame [N]
-        (each pin's force along its contact normal).
+        Resultant force of disc k's pin contacts on the housing, x and y, housing frame [N]:
+        each pin's normal force along its contact normal and, with friction, its sliding
+        friction ``σμF`` along the contact tangent (σμ of the sample's slip rate).
     pin_load_moments : ndarray (R, n_d, M+1, 2, n_t)
         Angular Fourier moments of the pins' normal forces on the housing, m = 0..M (M = 3):
-        ``[Σ_i F_ki cos(m γ_i), Σ_i F_ki sin(m γ_i)]`` with γ_i = 2πi/z_p [N].
+        ``[Σ_i F_ki cos(m γ_i), Σ_i F_ki sin(m γ_i)]`` with γ_i = 2πi/z_p [N]. Normal forces
+        only: they press each pin into its groove, what the housing path's pin window weighs
+        (:mod:`rvfault.rig.transfer_path`); the friction (μ = 0.05 of them, along the pin
+        surface) reaches the housing path through the main bearing reaction.
     crank_bearing : ndarray (R, N, 2, n_t)
-        Force crank j's support bearings put on the carrier, housing frame [N] (an estimate from
-        the torsional elements' forces along their directions, the sun-planet force and an equal
-        share of each disc's radial pin force; the torsional model has no bearing coordinates).
+        Force crank j's support bearings put on the carrier, housing frame [N]: the sun-planet
+        force on its planet plus the forces of its elements on the two discs (orbit along ô_k,
+        disc-to-carrier along the crank circle's tangent, radial along ê_k: the eccentric
+        needle bearings' loads), the crank's own inertia neglected. Friction reaches it
+        through those element forces (the bearings' Palmgren moments are moments, no force).
     main_bearing_force : ndarray (R, 2, n_t)
         Force of the carrier on the housing through the main bearings, housing frame [N], from
         the force balance of carrier, cranks and discs (translational inertia neglected):
-        ``Σ_k P_k + Σ_j F_pj l̂_j`` (pins' resultant on the discs plus the sun's forces on the
-        planets); with the pins' resultant on the housing and the sun's bearing reaction the
-        housing is in balance.
+        ``Σ_k P_k + Σ_j F_pj l̂_j`` (pins' resultant on the discs, friction included, plus the
+        sun's forces on the planets); with the pins' resultant on the housing and the sun's
+        bearing reaction the housing is in balance.
     sun_reaction : ndarray (R, 2, n_t)
         Force of the planets on the sun, carried by the input bearings [N].
     loaded_pins : ndarray (R, n_d, n_t)
