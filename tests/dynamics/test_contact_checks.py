@@ -51,8 +51,8 @@ def test_the_dynamic_efficiency_is_the_quasi_static_one(checks):
     # the integration conserves energy: P_in = P_out + Σ losses to 1e-3 of the losses
     dyn, st = checks["efficiency_rated_dynamic"], checks["efficiency_rated"]
     assert dyn["ok"] and abs(dyn["value"] - st["value"]) < 1e-3, (dyn["value"], st["value"])
-    balance = float(dyn["note"].split("power balance residual ")[1].split()[0])
-    assert abs(balance) < 1e-3, balance
+    assert abs(dyn["power_balance"]) < 1e-3, dyn["power_balance"]
+    assert f"{dyn['power_balance']:+.1e}" in dyn["note"]           # the note quotes it
 
 
 def test_a_preset_without_catalogue_is_refused():

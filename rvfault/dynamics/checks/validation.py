@@ -248,15 +248,16 @@ CONTACT_CHECK_KEYS = ("reducer_te_rms_arcsec", "healthy_te_rms_without_order1_ar
 STATUSES = ("pass", "fail", "fitted", "by construction", "info")
 
 
-def _check(value, lo, hi, unit, source, note="", status=None):
+def _check(value, lo, hi, unit, source, note="", status=None, **extra):
     """One row; ``status`` overrides pass/fail where the figure is not an independent check
     (``fitted``: a model input was fitted to it; ``by construction``: a sensor was sized from
-    it). ``ok`` stays the range test, so a fitted row that leaves its range is still seen."""
+    it). ``ok`` stays the range test, so a fitted row that leaves its range is still seen.
+    ``extra``: further computed figures of the row (floats), e.g. ``power_balance``."""
     ok = bool((lo is None or value >= lo) and (hi is None or value <= hi))
     if status is None:
         status = "info" if lo is None and hi is None else "pass" if ok else "fail"
     return {"value": float(value), "range": [lo, hi], "unit": unit, "ok": ok, "source": source,
-            "note": note, "status": status}
+            "note": note, "status": status, **{k: float(v) for k, v in extra.items()}}
 
 
 def contact_checks(reducer: str = "rv81", tolerances: str = "calibrated", n_units: int = 8,
@@ -472,7 +473,7 @@ def friction_checks(preset, system, rep: dict) -> dict:
             f"difference {dyn['efficiency'] - eff['efficiency']:+.1e} (the dynamics' own slip "
             f"rates and bearing loads against the statics' rigid sliding, and the one-step lag "
             f"of the bearing moments); power balance residual "
-            f"{dyn['balance']:+.1e} of the losses"),
+            f"{dyn['balance']:+.1e} of the losses", power_balance=dyn["balance"]),
         "efficiency_by_speed": {
             "rows": [{"speed_rpm": r["speed_rpm"], "efficiency": r["efficiency"],
                       "losses_W": r["losses"]} for r in by_speed],
