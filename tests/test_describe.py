@@ -348,3 +348,29 @@ def test_an_allowed_overload_is_recorded_in_the_card():
     text = hub.summary_markdown(s)
     assert "**Overload allowed**" in text and "operating.allow_overload = true" in text
     assert "| cruise | 0.7 | 1215 (constant) | 0 | 7372 | 1789 % |" in text
+
+
+def test_the_card_says_which_channels_each_feature_set_assumes(tiny_dataset, tmp_path,
+                                                                tiny_scenario_text, capsys):
+    # issue 22 item 1: `describe` prints each featurized channel's bandwidth and the channels of
+    # every feature set; `--write-card` puts the same in the card, and a resume keeps that card
+    # as rvfault's own (sealed), without the "edited" note
+    import shutil
+
+    from rvfault.datasets.generation import generate
+
+    ds = tmp_path / "ds"
+    shutil.copytree(tiny_dataset, ds)
+    assert main(["describe", str(ds), "--write-card", "--json"]) == 0
+    fa = json.loads(capsys.readouterr().out)["features_assume"]
+    card = (ds / "README.md").read_text()
+    assert "## Channels each feature set assumes" in card
+    for name, chans in fa["sets"].items():
+        assert f"- `{name}`: {', '.join(chans) or 'no channel'}" in card
+    assert "| acc_housing_1 | 3276.8 Hz |" in card         # 0.4 fs of the tiny 8192 Hz rig
+    assert fa["sets"]["env"] == ["acc_housing_1"]          # the housing accelerometers only
+    sc = tmp_path / "tiny.toml"
+    sc.write_text(tiny_scenario_text, encoding="utf-8")
+    res = generate(sc, ds, resume=True, progress=False)
+    assert (ds / "README.md").read_text() == card
+    assert "not the card rvfault wrote" not in " ".join(str(n) for n in res.notes)

@@ -542,8 +542,10 @@ def _write_card(scenario, out: Path, manifest: dict, previous: dict | None) -> s
 def _is_described_card(out: Path, text: str) -> bool:
     """Whether ``text`` is the card :func:`rvfault.datasets.describe.write_card` writes of the
     dataset as it is now (it reads the runs table and a few keyphase records)."""
-    from .describe import card_for
+    from .describe import _is_sealed, card_for
 
+    if _is_sealed(text):          # write_card's seal: its own card, unedited since
+        return True
     try:
         return card_for(out) == text
     except (RVFaultError, OSError, ValueError):

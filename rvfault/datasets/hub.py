@@ -45,7 +45,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["label_names", "severity_units", "record_resolution", "runs_statistics", "summarize",
-           "summary_markdown", "front_matter", "HF_DTYPES", "KEYPHASE_SHAFTS"]
+           "summary_markdown", "features_markdown", "front_matter", "HF_DTYPES", "KEYPHASE_SHAFTS"]
 
 #: Hugging Face ``datasets`` dtype of each column type of :mod:`rvfault.datasets.schema` and
 #: of the Arrow types of the feature table (``double``, ``large_string``).
@@ -459,7 +459,53 @@ def summary_markdown(s: dict) -> str:
     if ft:
         lines.append(f"Feature table `{ft['path']}`: {ft['rows']} windows × {ft['columns']} "
                      "columns.")
+    if s.get("features_assume"):
+        lines += [""] + features_markdown(s["features_assume"])
     return "\n".join(lines)
+
+
+def features_markdown(fa: dict) -> list:
+    """The card's section on what the feature sets assume (lines of Markdown), from the
+    ``features_assume`` entry ``rvfault describe`` adds to a summary: each featurized channel
+    with its bandwidth and where the limit comes from, the channels each set reads, and per
+    class the shaft periods a record resolves.
+
+    Examples
+    --------
+    >>> fa = {"channels": {"drive_torque": {"bandwidth_hz": 500.0, "limit": "the drive's "
+    ...       "current", "source": "motor_torque"}}, "sets": {"ci": ["drive_torque"]},
+    ...       "tsa_references": [], "class_periods": {}}
+    >>> print("\\n".join(features_markdown(fa)))
+    ## Channels each feature set assumes
+    <BLANKLINE>
+    | channel | bandwidth | where the limit comes from |
+    |---|---:|---|
+    | drive_torque (from motor_torque) | 500 Hz | the drive's current |
+    <BLANKLINE>
+    - `ci`: drive_torque
+    """
+    out = ["## Channels each feature set assumes", "",
+           "| channel | bandwidth | where the limit comes from |", "|---|---:|---|"]
+    for c, v in fa.get("channels", {}).items():
+        bw = "n/a" if v.get("bandwidth_hz") is None else f"{v['bandwidth_hz']:g} Hz"
+        src = "" if v.get("source", c) == c else f" (from {v['source']})"
+        out.append(f"| {c}{src} | {bw} | {v.get('limit', '')} |")
+    out.append("")
+    refs = fa.get("tsa_references") or []
+    for name, chans in fa.get("sets", {}).items():
+        ref = f"; angles from {', '.join(refs)}" if name == "tsa" and refs else ""
+        out.append(f"- `{name}`: {', '.join(chans) or 'no channel'}{ref}")
+    per = fa.get("class_periods") or {}
+    if per:
+        out += ["", "Shaft periods each class needs, at the slowest speed (revolutions per "
+                "record / per 0.5 s window; what the synchronous average runs over):", "",
+                "| class | shaft | period [s] | revs per record | per window | averaged over |",
+                "|---|---|---:|---:|---:|---|"]
+        for c, row in per.items():
+            for shaft, v in row.items():
+                out.append(f"| {c} | {shaft} | {v['period_s']:.3g} | {v['record_revs']:.1f} | "
+                           f"{v['window_revs']:.1f} | {v['averaged_over'] or 'NOT RESOLVED'} |")
+    return out
 
 
 def _yaml_str(x: str) -> str:
