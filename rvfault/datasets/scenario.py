@@ -84,7 +84,11 @@ Reverse runs (issue 21): with the contact model a load may be negative (``loads`
 braking run at the (positive) speed of the grid, and the lobes' coast flanks carry it, so the
 unit meets its coast-flank profile errors (:mod:`rvfault.dynamics.defects.unit_errors`). The
 frictionless contact's loads do not depend on the sense of rotation, only on that of the
-torque, so this is also the flank contact of a backward run. The runs table's ``direction``
+torque, so this is also the flank contact of a backward run; with friction the two differ (the
+pins' friction follows the sliding, i.e. the rotation: ``tests/dynamics/test_flanks.py``). The
+constant-speed grid runs forwards; a backward run is a profile segment of negative speed
+(``constant`` with ``speed_deg_s < 0``, ``reversal``), its flank that of its torque. The runs
+table's ``direction``
 column says which flank carried each run (a profile whose load changes sign: ``reversing``).
 The paper-linear model has one flank: its loads stay >= 0.
 

@@ -158,6 +158,54 @@ def test_a_reverse_run_meets_the_coast_flank_errors():
         np.testing.assert_allclose(_te_orders(st, LOBE_ORDERS)[:2], lines[name][:2], rtol=0.03)
 
 
+def test_a_backward_run_meets_the_coast_flank_errors_with_and_without_friction():
+    # A backward run: the motor turns the input backwards (Θ̇_in < 0) and drives it
+    # (T_in < 0), so the coast flanks carry the load, as in a braking run (Θ̇_in > 0,
+    # T_in < 0) at the same torque. One output revolution of a perfect unit, one with lobe
+    # errors X on its drive flanks only and one with X on its coast flanks only (the fixtures
+    # of the reverse-run test), against the perfect unit at the same speed and torque.
+    design = SYS.design.replace(stiffness=dataclasses.replace(SYS.design.stiffness,
+                                                             mesh_harmonics=(0.0,)))
+    s = contact_system(design, SYS.stage)
+    t_out, fs = 2.0, 2000.0
+    n = int(round(t_out * fs))
+    omega = 2 * np.pi * G.ratio / t_out
+    units = [ZERO, DRIVE_ONLY, COAST_ONLY]
+    from rvfault.dynamics.parts.friction import FrictionModel
+
+    def lines(speed, friction=None):
+        # a backward run as a duty cycle's segment gives it: the input angle's history (a
+        # constant input_speed is a forward speed, > 0)
+        r = simulate_contact(system=s, input_torque=-T_IN, errors=units,
+                             duration=t_out + 0.05, fs=fs, substeps=20,
+                             input_angle=lambda t: speed * np.asarray(t, dtype=float),
+                             channels=("transmission_error",), friction=friction)
+        te = r.transmission_error[:, 0, -n:]
+        return [_te_orders(te[i] - te[0], LOBE_ORDERS) for i in (1, 2)]
+
+    drive_braking, coast_braking = lines(omega)
+    drive_back, coast_back = lines(-omega)
+    # the coast flank's errors give the lines, the drive flank's next to nothing (the ramp at
+    # the tooth-space bottom only: 1.5 % as in the reverse-run test)
+    assert coast_back[0] * ARCSEC > 0.5
+    assert np.all(drive_back < 0.015 * coast_back[0])
+    # frictionless, the pins' loads depend on the angle and the torque's sense, not on the
+    # sense of rotation: the backward run's lines are the braking run's (the record runs
+    # through the same angles in the other order; the dynamic response at 20-40 Hz, against
+    # the lowest mode's 1.6 kHz, is all that differs: measured 1.2e-4, 1e-3 allowed)
+    np.testing.assert_allclose(coast_back, coast_braking, rtol=1e-3)
+    # with friction the coast flank still carries the lines (drive flank measured 0.35 %), and
+    # the two runs now differ: the pins' friction opposes the sliding, whose sense is the
+    # rotation's, so its couple on the discs adds to the load in one run and takes from it in
+    # the other (measured 0.7 / 21 / 11 % at orders 40 / 80 / 120; a friction that ignored the
+    # sense of rotation would leave them equal, as frictionless)
+    fm = FrictionModel()
+    drive_f, coast_f = lines(-omega, fm)
+    assert coast_f[0] * ARCSEC > 0.5 and np.all(drive_f < 0.015 * coast_f[0])
+    coast_fb = lines(omega, fm)[1]
+    assert np.max(np.abs(np.asarray(coast_f) / coast_fb - 1)) > 0.05
+
+
 def test_flank_statistics_of_the_calibrated_preset():
     p = get_tolerances("calibrated")
     assert p.lobe_flank_correlation == 0.5
