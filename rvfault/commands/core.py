@@ -115,16 +115,13 @@ def validate(args: argparse.Namespace) -> int:
     emit(args, rep, format_report(rep) + "\n\n" + format_contact_checks(checks))
     if args.plot is not None and "hysteresis_curve" in checks:
         from rvfault.commands.plot import _save
-        from rvfault.dynamics.contact.losses import hysteresis_figures
-        from rvfault.dynamics.presets import get_preset
         from rvfault.plots import plot_hysteresis
 
         import numpy as np
 
         curve = {k: (np.asarray(v) if isinstance(v, list) else v)
-                 for k, v in checks["hysteresis_curve"].items()}
-        figs = hysteresis_figures(curve, get_preset(checks["settings"]["reducer"])
-                                  .catalogue.lost_motion_torque_fraction)
+                 for k, v in checks["hysteresis_curve"].items() if k != "figures"}
+        figs = checks["hysteresis_curve"]["figures"]     # the figures the checks read off it
         fig = plot_hysteresis(curve, figs, title=f"{checks['settings']['reducer']}: "
                               "hysteresis curve (input held, ±rated)")
         path, size = _save(fig, args.plot, args.overwrite)

@@ -55,6 +55,13 @@ def test_the_dynamic_efficiency_is_the_quasi_static_one(checks):
     assert f"{dyn['power_balance']:+.1e}" in dyn["note"]           # the note quotes it
 
 
+def test_the_curve_carries_the_figures_its_rows_read_off_it(checks):
+    # validate --plot annotates the curve with these figures: the same numbers as the rows
+    fig = checks["hysteresis_curve"]["figures"]
+    assert fig["lost_motion_arcmin"] == checks["lost_motion_arcmin"]["value"]
+    assert fig["hysteresis_loss_arcmin"] == checks["hysteresis_loss_arcmin"]["value"]
+
+
 def test_a_preset_without_catalogue_is_refused():
     with pytest.raises(ParameterError, match="no catalogue"):
         contact_checks(reducer="paper", n_units=1)

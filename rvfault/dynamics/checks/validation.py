@@ -495,8 +495,9 @@ def friction_checks(preset, system, rep: dict) -> dict:
             hyst["lost_motion_arcmin"], None, cat.lost_motion_max, "arcmin", cat.source,
             f"{quasi}: {lm_note} on the hysteresis curve's mid-line (with friction; the "
             f"frictionless figure is lost_motion_frictionless_arcmin)"),
-        "hysteresis_curve": {k: (v.tolist() if hasattr(v, "tolist") else v)
-                             for k, v in curve.items()},
+        "hysteresis_curve": {**{k: (v.tolist() if hasattr(v, "tolist") else v)
+                                for k, v in curve.items()},
+                             "figures": {k: float(v) for k, v in hyst.items()}},
     }
 
 
