@@ -102,17 +102,22 @@ def _te_orders(te, orders):
     return spec[orders]
 
 
+def _one_revolution_without_mesh_ripple():
+    """The stage without mesh-stiffness ripple (the lobe lines stand alone) and one output
+    revolution in 2 s at 2 kHz: ``(system, t_out [s], fs [Hz], samples, input speed [rad/s])``."""
+    design = SYS.design.replace(stiffness=dataclasses.replace(SYS.design.stiffness,
+                                                             mesh_harmonics=(0.0,)))
+    t_out, fs = 2.0, 2000.0
+    return (contact_system(design, SYS.stage), t_out, fs, int(round(t_out * fs)),
+            2 * np.pi * G.ratio / t_out)
+
+
 def test_a_reverse_run_meets_the_coast_flank_errors():
     # One output revolution (2 s) of units with lobe errors X on one flank only, forward
     # (T_in > 0) and reverse (T_in < 0), against a perfect unit's TE at the same torque. No
     # mesh-stiffness ripple: the lobe lines stand alone. 2 kHz output, 20 substeps: the
     # default 25 µs step.
-    design = SYS.design.replace(stiffness=dataclasses.replace(SYS.design.stiffness,
-                                                             mesh_harmonics=(0.0,)))
-    s = contact_system(design, SYS.stage)
-    t_out, fs = 2.0, 2000.0
-    n = int(round(t_out * fs))
-    omega = 2 * np.pi * G.ratio / t_out
+    s, t_out, fs, n, omega = _one_revolution_without_mesh_ripple()
     # drive Y, coast X: a unit whose flanks differ; and Y on both flanks
     both = ZERO.replace(lobe_profile=Y, lobe_profile_coast=X)
     units = [ZERO, DRIVE_ONLY, COAST_ONLY, ZERO, DRIVE_ONLY, COAST_ONLY, both,
@@ -164,12 +169,7 @@ def test_a_backward_run_meets_the_coast_flank_errors_with_and_without_friction()
     # T_in < 0) at the same torque. One output revolution of a perfect unit, one with lobe
     # errors X on its drive flanks only and one with X on its coast flanks only (the fixtures
     # of the reverse-run test), against the perfect unit at the same speed and torque.
-    design = SYS.design.replace(stiffness=dataclasses.replace(SYS.design.stiffness,
-                                                             mesh_harmonics=(0.0,)))
-    s = contact_system(design, SYS.stage)
-    t_out, fs = 2.0, 2000.0
-    n = int(round(t_out * fs))
-    omega = 2 * np.pi * G.ratio / t_out
+    s, t_out, fs, n, omega = _one_revolution_without_mesh_ripple()
     units = [ZERO, DRIVE_ONLY, COAST_ONLY]
     from rvfault.dynamics.parts.friction import FrictionModel
 
