@@ -6,23 +6,6 @@ of 0.25 s at 8192 Hz), generated once per test session for every test that only 
 
 import pytest
 
-
-def pytest_sessionstart(session):
-    """Under pytest-xdist, compile the contact kernel once in the controlling process before
-    the test processes start: numba caches it on disk (``cache=True``), so they load it
-    instead of each compiling the same kernel at once (in a fresh clone about a minute of CPU
-    per process). A single-process run compiles it where a test first needs it, as before."""
-    config = session.config
-    if hasattr(config, "workerinput"):                     # a test process: already done
-        return
-    n = getattr(config.option, "numprocesses", None)
-    if not n or getattr(config.option, "collectonly", False):
-        return
-    from rvfault.dynamics.contact.model import contact_system
-    from rvfault.dynamics.contact.solver import simulate_contact
-
-    simulate_contact(system=contact_system(), duration=1e-4)
-
 #: The scenario of ``tiny_dataset``; tests that need other runs edit a copy of this text.
 TINY_SCENARIO = """
 name = "tiny"
