@@ -540,8 +540,10 @@ def _write_card(scenario, out: Path, manifest: dict, previous: dict | None) -> s
 
 
 def _is_described_card(out: Path, text: str) -> bool:
-    """Whether ``text`` is the card :func:`rvfault.datasets.describe.write_card` writes of the
-    dataset as it is now (it reads the runs table and a few keyphase records)."""
+    """Whether ``text`` is a card of :func:`rvfault.datasets.describe.write_card`: one it sealed
+    and nobody edited since (``rvfault describe --write-card`` adds what the feature sets
+    assume, which this layer cannot recompute), or the card it writes of the dataset as it is
+    now (that reads the runs table and a few keyphase records)."""
     from .describe import _is_sealed, card_for
 
     if _is_sealed(text):          # write_card's seal: its own card, unedited since
