@@ -266,7 +266,8 @@ class ShutdownHeartbeatFilter:
     --------
     >>> import logging
     >>> f = ShutdownHeartbeatFilter()
-    >>> rec = lambda msg: logging.LogRecord("distributed.worker", logging.ERROR, "", 0, msg, (), None)
+    >>> def rec(msg):
+    ...     return logging.LogRecord("distributed.worker", logging.ERROR, "", 0, msg, (), None)
     >>> f.filter(rec("Failed to communicate with scheduler during heartbeat."))
     False
     >>> f.filter(rec("Compute Failed"))
