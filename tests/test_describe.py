@@ -367,7 +367,10 @@ def test_the_card_says_which_channels_each_feature_set_assumes(tiny_dataset, tmp
     assert "## Channels each feature set assumes" in card
     for name, chans in fa["sets"].items():
         assert f"- `{name}`: {', '.join(chans) or 'no channel'}" in card
-    assert "| acc_housing_1 | 3276.8 Hz |" in card         # 0.4 fs of the tiny 8192 Hz rig
+    from rvfault.features.channels import channel_bandwidth
+
+    hz = channel_bandwidth("acc_housing_1", 8192.0)[0]      # the tiny rig's anti-aliasing cutoff
+    assert f"| acc_housing_1 | {hz:g} Hz |" in card
     assert fa["sets"]["env"] == ["acc_housing_1"]          # the housing accelerometers only
     sc = tmp_path / "tiny.toml"
     sc.write_text(tiny_scenario_text, encoding="utf-8")

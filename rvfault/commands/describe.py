@@ -51,10 +51,12 @@ def run(args) -> int:
 def _features_text(path, summary: dict) -> str:
     """What the feature sets read (issue 22): each featurized channel with its bandwidth, the
     channels of each set, and per class which shaft periods a record resolves; added to the
-    summary as ``features_assume``."""
+    summary as ``features_assume`` and rendered as the card renders it
+    (:func:`rvfault.datasets.hub.features_markdown`)."""
     import json
     from pathlib import Path
 
+    from rvfault.datasets.hub import features_markdown
     from rvfault.features.channels import channel_summary
     from rvfault.features.synchronous import class_periods
     from rvfault.features.table import dataset_reducer, table_record
@@ -66,15 +68,6 @@ def _features_text(path, summary: dict) -> str:
         return ""
     rec = table_record(Path(path) / "features.parquet") or {}
     cs = channel_summary(man, rec.get("channels"), rec.get("sets"))
-    lines = ["features (rvfault features" + (", as computed" if rec else ", by default")
-             + "):"]
-    for c, v in cs["channels"].items():
-        bw = "n/a" if v["bandwidth_hz"] is None else f"{v['bandwidth_hz']:g} Hz"
-        src = "" if v["source"] == c else f" (from {v['source']})"
-        lines.append(f"  {c}{src}: bandwidth {bw}: {v['limit']}")
-    for s_, chans in cs["sets"].items():
-        ref = (f"; angles from {', '.join(cs['tsa_references'])}" if s_ == "tsa" else "")
-        lines.append(f"  set {s_}: {', '.join(chans) or 'no channel'}{ref}")
     try:
         from rvfault.datasets.scenario import parse_scenario
 
@@ -83,13 +76,7 @@ def _features_text(path, summary: dict) -> str:
                             scen.speeds_rpm, scen.duration)
     except Exception:                      # no scenario text, or one this rvfault cannot read
         per = {}
-    if per:
-        lines.append("  periods each class needs (slowest speed; revolutions per record / "
-                     "per 0.5 s window; averaged over):")
-        for c, row in per.items():
-            lines.append("    " + c + ": " + "; ".join(
-                f"{s_} {v['period_s']:.3g} s, {v['record_revs']:.1f} / {v['window_revs']:.1f}"
-                f" rev, {v['averaged_over'] or 'NOT RESOLVED'}" for s_, v in row.items()))
     summary["features_assume"] = {**cs, "class_periods": per,
-                                  "tsa_scopes": rec.get("tsa_scopes")}
-    return "\n".join(lines)
+                                  "tsa_scopes": rec.get("tsa_scopes"),
+                                  "computed": bool(rec)}
+    return "\n".join(features_markdown(summary["features_assume"]))

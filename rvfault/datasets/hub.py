@@ -484,8 +484,11 @@ def features_markdown(fa: dict) -> list:
     <BLANKLINE>
     - `ci`: drive_torque
     """
-    out = ["## Channels each feature set assumes", "",
-           "| channel | bandwidth | where the limit comes from |", "|---|---:|---|"]
+    out = ["## Channels each feature set assumes", ""]
+    if "computed" in fa:
+        out += [("As the feature table was computed." if fa["computed"] else
+                 "`rvfault features`' defaults (no feature table yet)."), ""]
+    out += ["| channel | bandwidth | where the limit comes from |", "|---|---:|---|"]
     for c, v in fa.get("channels", {}).items():
         bw = "n/a" if v.get("bandwidth_hz") is None else f"{v['bandwidth_hz']:g} Hz"
         src = "" if v.get("source", c) == c else f" (from {v['source']})"
