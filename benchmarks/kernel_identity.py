@@ -3,7 +3,8 @@
 Runs the contact solver on units that reach every branch of the kernel (part errors, a lift-off
 unit, each local fault: worn and missing pin, lobe spall, crank and main bearing defects, sun
 and planet tooth cracks; a speed and load profile whose load changes sign; the paper reducer and
-rv81; every channel and the bench's force channels alone) and writes every output array, or
+rv81; rv81 with the preset's friction, at constant speed and under that profile; every channel
+and the bench's force channels alone) and writes every output array, or
 compares them with ``np.array_equal`` against a file written by another version of the code:
 
     PYTHONPATH=/old/tree python benchmarks/kernel_identity.py --save /tmp/old.npz
@@ -93,6 +94,18 @@ def cases(duration: float = 0.06):
         out[f"{name}_fine"] = simulate_contact(system=system, errors=us[3:8], input_torque=T[3:8],
                                                duration=duration / 3, substeps=8,
                                                channels=CONTACT_CHANNELS, period_correction=False)
+    # friction (the rv81 preset's coefficients): every channel, and a profile whose load
+    # changes sign (the friction signs turn)
+    us, T = units(rv81)
+    T = T * p81.rated_input_torque / paper_operating_point().input_torque
+    out["rv81_friction_all"] = simulate_contact(system=rv81, errors=us, input_torque=T,
+                                                duration=duration, channels=CONTACT_CHANNELS,
+                                                friction=p81.friction)
+    out["rv81_friction_profile"] = simulate_contact(
+        system=rv81, errors=us[:6], input_torque=T[0], duration=duration,
+        input_angle=_profile_angle(w), load_scale=lambda t: np.cos(2 * np.pi * 20.0 * t),
+        channels=CONTACT_CHANNELS, dofs=("carrier", "disc1_radial", "input_shaft"),
+        friction=p81.friction)
     us, T = units(paper)
     out["paper_profile"] = simulate_contact(
         system=paper, errors=us[:6], input_torque=T[0], duration=duration,

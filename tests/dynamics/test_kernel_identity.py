@@ -1,8 +1,9 @@
 """The compiled contact kernel's outputs, bit for bit, against stored hashes.
 
 ``benchmarks/kernel_identity.py`` runs units that reach every branch of the kernel (part
-errors, a lift-off unit, every local fault, a speed and load profile, both reducers, every
-channel); the hashes in ``kernel_hashes.json`` are main b47eb04's kernel's. A refactor that
+errors, a lift-off unit, every local fault, a speed and load profile, both reducers, rv81 with
+friction, every channel); the hashes in ``kernel_hashes.json`` are main b47eb04's kernel's (the
+friction cases f28164f's). A refactor that
 means to change nothing must keep them; a change that means to change bits updates them and
 says why (and checks the accuracy against the scipy reference). Fast math lets LLVM choose the
 code for the host CPU, so bit-identity is a property of one CPU and numba version: elsewhere
