@@ -52,8 +52,11 @@ SECTIONS = (
     ("load vector",
      "# load (its time history) and the rigid-body inertia load −Θ̈_in J ρ",
      "for i in range(n):", "F[orb_nz[j, k, p]] += wo * orb_vec[j, k, orb_nz[j, k, p]]"),
-    ("friction weights and condensation (friction only)",
-     "F[i] += f_fb[r, i]", "if m > 0:", "Hc[i2, k] = acc"),
+    ("friction condensation, once per step (friction only)",
+     "_woodbury(kmesh, k_mean, Gaa, Gab, Gbb, Za, Zb, P, Pinv, Pwork, PG, W, H)", "if fon:",
+     "_condense(P, f_Gae, f_Ze, Za, f_Gbe, f_BZa, PGe, Ve_s, Hc_s)"),
+    ("friction weights (friction only)",
+     "F[i] += f_fb[r, i]", "if m > 0:", "fwl[k, i] = sg_ * flq[k, i]"),
     ("linear predictor (dense n x n products)",
      "# ---- Newmark step: A q = F + M(4/h² q + 4/h v + a) + C(2/h q + v)",
      "for i in range(n):", "s[k] = s_old[r, k] + h * sd_old[r, k]"),
@@ -109,7 +112,7 @@ def _block(lines, context, first, last):
         if x.strip() and len(x) - len(x.lstrip()) < ind:
             raise SystemExit(f"kernel_sections: lines {a + 1}-{b + 1} of {KERNEL} are not one "
                              "block; fix: SECTIONS")
-    nxt = next((x for x in lines[b + 1:] if x.strip()), "")
+    nxt = next((x for x in lines[b + 1:] if x.strip() and not x.strip().startswith("#")), "")
     if len(nxt) - len(nxt.lstrip()) > ind:
         raise SystemExit(f"kernel_sections: the section ending at line {b + 1} of {KERNEL} "
                          "cuts a block; fix: SECTIONS")
@@ -190,6 +193,7 @@ def _worker(mode: str, repeat: int, duration: float) -> None:
     for _ in range(repeat):
         r = simulate_contact(**kw)
         print("RVF_CPU", r.meta["kernel_cpu_s"], flush=True)
+        print("RVF_STEPS", len(kw["errors"]) * round(kw["duration"] / r.meta["h"]), flush=True)
         print("RVF_BATCH", flush=True)
 
 
@@ -202,6 +206,8 @@ def _counts(text: str) -> list[dict]:
             cur[int(parts[1])] = float(parts[2])
         elif parts[:1] == ["RVF_CPU"]:
             cur["cpu"] = float(parts[1])
+        elif parts[:1] == ["RVF_STEPS"]:
+            cur["steps"] = float(parts[1])
         elif parts[:1] == ["RVF_BATCH"]:
             batches.append(cur)
             cur = {}
@@ -236,28 +242,36 @@ def main(argv=None) -> int:
         for mode in ("frictionless", "friction"):
             batches = run(tree, mode)
             plain = statistics.median(b["cpu"] for b in run(ROOT, mode))
-            shares = {}
+            shares, cycles = {}, {}
             for i, (name, *_) in enumerate(SECTIONS):
                 vals = [b[i] / b[-1] for b in batches]
                 if statistics.median(vals) > 0.0:
                     shares[name] = statistics.median(vals)
+                    cycles[name] = statistics.median(b[i] / b["steps"] for b in batches)
             inst = statistics.median(b["cpu"] for b in batches)
-            res["modes"][mode] = {"shares": shares,
+            res["modes"][mode] = {"shares": shares, "cycles_per_run_step": cycles,
+                                  "loop_cycles_per_run_step": statistics.median(
+                                      b[-1] / b["steps"] for b in batches),
                                   "rest": 1.0 - sum(shares.values()),
                                   "loop_cycles": [b[-1] for b in batches],
                                   "kernel_cpu_s_instrumented": inst,
                                   "kernel_cpu_s_plain": plain,
                                   "run_s_per_cpu_s_plain": 16 * args.duration / plain}
     res["wall_s"] = time.perf_counter() - t0
+    print("Share of the time loop (time-stamp counter cycles per run and step)")
+    print()
     print("| section | frictionless | with friction |")
     print("|---|---:|---:|")
     fl, fr = res["modes"]["frictionless"], res["modes"]["friction"]
     for name, *_ in SECTIONS:
-        cells = [f"{100 * m['shares'][name]:.1f} %" if name in m["shares"] else "–"
-                 for m in (fl, fr)]
+        cells = [f"{100 * m['shares'][name]:.1f} % ({m['cycles_per_run_step'][name]:.0f})"
+                 if name in m["shares"] else "–" for m in (fl, fr)]
         print(f"| {name} | {cells[0]} | {cells[1]} |")
+    rest = [m["rest"] * m["loop_cycles_per_run_step"] for m in (fl, fr)]
     print(f"| the rest (Newmark update, mesh stiffness, bookkeeping, the counters) | "
-          f"{100 * fl['rest']:.1f} % | {100 * fr['rest']:.1f} % |")
+          f"{100 * fl['rest']:.1f} % ({rest[0]:.0f}) | {100 * fr['rest']:.1f} % ({rest[1]:.0f}) |")
+    print(f"| the time loop | 100 % ({fl['loop_cycles_per_run_step']:.0f}) | "
+          f"100 % ({fr['loop_cycles_per_run_step']:.0f}) |")
     for mode, m in res["modes"].items():
         print(f"{mode}: kernel {m['kernel_cpu_s_plain']:.3f} s CPU for 16 x {args.duration:g} s "
               f"({m['run_s_per_cpu_s_plain']:.1f} run-s per CPU-s), instrumented "

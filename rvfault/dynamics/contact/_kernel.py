@@ -15,9 +15,12 @@ recompiles instead of reading a stale cache). The equations are those of
 here with scalar loops (the tests check this path against the numpy one through the scipy
 reference).
 
-Layout: :func:`_setup` allocates the workspace and :func:`_first_step` gives the initial
-acceleration (both inlined by numba, ``inline="always"``: as plain calls LLVM sees the
-workspace as foreign memory and an inner-race bearing run changed in the 13th digit); the step
+Layout: :func:`_setup` allocates the workspace, :func:`_first_step` gives the initial
+acceleration and :func:`_condense` condenses the friction couples with a mesh stiffness, once
+per step for the runs that share it (and for a run whose cracked tooth is in mesh, with its
+own; per run it was 6 % of the friction kernel, ``benchmarks/kernel_sections.py``) (all three
+inlined by numba, ``inline="always"``: as plain calls LLVM sees the workspace as foreign memory
+and an inner-race bearing run changed in the 13th digit); the step
 itself (the pin geometry, each run's errors and loads, the Newton iteration, the Newmark
 update) and the output block stay one loop body in :func:`newmark_batch`. Cut into inlined
 helpers the step was measured 3-18 % slower per section (issue 19); the output block as its
@@ -437,6 +440,32 @@ def _woodbury(kv, k_mean, Gaa, Gab, Gbb, Za, Zb, P, Pinv, Pwork, PG, W, H):
 
 
 @njit(cache=True, fastmath=True, inline="always")
+def _condense(Pu, Gae, Ze, Za, Gbe, BZa, PGe, Ve, Hc):
+    """The friction couples' condensation with the mesh stiffness of ``Pu`` (in place):
+    A⁻¹Eᵀ = A₀⁻¹Eᵀ − Z_a P (U A₀⁻¹Eᵀ) into ``Ve`` and B A⁻¹Eᵀ into ``Hc``."""
+    nc = PGe.shape[0]
+    nd = PGe.shape[1]
+    for j in range(nc):
+        for k in range(nd):
+            acc = 0.0
+            for j2 in range(nc):
+                acc += Pu[j, j2] * Gae[j2, k]
+            PGe[j, k] = acc
+    for i in range(Ve.shape[0]):
+        for k in range(nd):
+            acc = Ze[i, k]
+            for j in range(nc):
+                acc -= Za[i, j] * PGe[j, k]
+            Ve[i, k] = acc
+    for i2 in range(Hc.shape[0]):
+        for k in range(nd):
+            acc = Gbe[i2, k]
+            for j in range(nc):
+                acc -= BZa[i2, j] * PGe[j, k]
+            Hc[i2, k] = acc
+
+
+@njit(cache=True, fastmath=True, inline="always")
 def _setup(lin, el, stg, runs, out):
     """The workspace of a batch: the step's shared pin geometry and angle tables, each run's
     state (zero acceleration, errors laid out pin-contiguous so that the pin loops vectorise,
@@ -852,9 +881,25 @@ def newmark_batch(drive, lin, el, stg, runs, out, fric):
     gft = np.zeros(nz + fdim)
     pf = np.zeros(nz + fdim)
     PGe = np.zeros((nc, fdim))
-    Ve = np.zeros((n, fdim))
-    Hc = np.zeros((nz, fdim))
+    Ve_s = np.zeros((n, fdim))                         # condensation with the step's P
+    Hc_s = np.zeros((nz, fdim))
+    Ve_r = np.zeros((n, fdim))                         # and with a cracked run's own
+    Hc_r = np.zeros((nz, fdim))
     bl = np.zeros(fric.brg_vec.shape[0])
+    # the non-zeros of the bearings' and the mesh loss's vectors (a few each)
+    brg_nnz = np.zeros(f_brg_vec.shape[0], dtype=np.int64)
+    brg_nzi = np.zeros((f_brg_vec.shape[0], n), dtype=np.int64)
+    for bb in range(f_brg_vec.shape[0]):
+        for i in range(n):
+            if f_brg_vec[bb, i] != 0.0:
+                brg_nzi[bb, brg_nnz[bb]] = i
+                brg_nnz[bb] += 1
+    mesh_nzi = np.zeros(n, dtype=np.int64)
+    mesh_nnz = 0
+    for i in range(f_mesh_vec.shape[0]):
+        if f_mesh_vec[i] != 0.0:
+            mesh_nzi[mesh_nnz] = i
+            mesh_nnz += 1
     m0_step = np.zeros(fric.brg_vec.shape[0])
 
     for m in range(n_steps + 1):
@@ -926,6 +971,8 @@ def newmark_batch(drive, lin, el, stg, runs, out, fric):
         if m > 0:
             # Woodbury pieces of this step's mesh stiffness (shared by the runs)
             _woodbury(kmesh, k_mean, Gaa, Gab, Gbb, Za, Zb, P, Pinv, Pwork, PG, W, H)
+            if fon:
+                _condense(P, f_Gae, f_Ze, Za, f_Gbe, f_BZa, PGe, Ve_s, Hc_s)
         for r in range(R):
             # ---- mesh stiffness of this run (a cracked tooth in mesh lowers its mesh's)
             cracked = False
@@ -951,10 +998,16 @@ def newmark_batch(drive, lin, el, stg, runs, out, fric):
                 Pu = Pr
                 Wu = Wr
                 Hu = Hr
+                if fon:
+                    _condense(Pr, f_Gae, f_Ze, Za, f_Gbe, f_BZa, PGe, Ve_r, Hc_r)
+                Ve = Ve_r
+                Hc = Hc_r
             else:
                 Pu = P
                 Wu = W
                 Hu = H
+                Ve = Ve_s
+                Hc = Hc_s
             # ---- errors of this run at this step
             mx = main_err[r, 0] * cH - main_err[r, 1] * sH
             my = main_err[r, 0] * sH + main_err[r, 1] * cH
@@ -1049,26 +1102,8 @@ def newmark_batch(drive, lin, el, stg, runs, out, fric):
                             fws[k, i] = sg_ * fas[k, i]
                             fwu[k, i] = sg_ * fau[k, i]
                             fwl[k, i] = sg_ * flq[k, i]
-                    # the couples' condensation with this run's mesh stiffness:
-                    # A⁻¹Eᵀ = A₀⁻¹Eᵀ − Z_a P (U A₀⁻¹Eᵀ), and B A⁻¹Eᵀ
-                    for j in range(nc):
-                        for k in range(nd):
-                            acc = 0.0
-                            for j2 in range(nc):
-                                acc += Pu[j, j2] * f_Gae[j2, k]
-                            PGe[j, k] = acc
-                    for i in range(n):
-                        for k in range(nd):
-                            acc = f_Ze[i, k]
-                            for j in range(nc):
-                                acc -= Za[i, j] * PGe[j, k]
-                            Ve[i, k] = acc
-                    for i2 in range(nz):
-                        for k in range(nd):
-                            acc = f_Gbe[i2, k]
-                            for j in range(nc):
-                                acc -= f_BZa[i2, j] * PGe[j, k]
-                            Hc[i2, k] = acc
+                    # the couples' condensation (Ve, Hc): the step's, or this run's with a
+                    # cracked tooth in mesh (both from _condense above)
             if m == 0:
                 _first_step(r, q, v, h, lin, el, stg, geo, st, ws)
             else:
@@ -1329,7 +1364,8 @@ def newmark_batch(drive, lin, el, stg, runs, out, fric):
                     Mb = m0_step[bb] + f_brg_f1[bb] * bl[bb] * f_brg_dm[bb]
                     xr = wb * 0.5 * f_brg_dm[bb] / f_vreg
                     tb = math.tanh(xr) if abs(xr) < 20.0 else (1.0 if xr > 0.0 else -1.0)
-                    for i in range(n):
+                    for p in range(brg_nnz[bb]):      # its non-zeros (exact: the others
+                        i = brg_nzi[bb, p]             # would subtract ±0)
                         f_fb[r, i] -= Mb * tb * f_brg_vec[bb, i]
                     kb = f_brg_src[bb, 0]
                     f_loss[r, 1 if kb == 0 else (2 if kb < 3 else 3)] += Mb * tb * wb
@@ -1346,7 +1382,8 @@ def newmark_batch(drive, lin, el, stg, runs, out, fric):
                     wb += f_mesh_vec[i] * v[r, i]
                 xr = wb * f_mesh_c[1] / f_vreg
                 tb = math.tanh(xr) if abs(xr) < 20.0 else (1.0 if xr > 0.0 else -1.0)
-                for i in range(n):
+                for p in range(mesh_nnz):
+                    i = mesh_nzi[p]
                     f_fb[r, i] -= Mb * tb * f_mesh_vec[i]
                 f_loss[r, 4] = Mb * tb * wb
                 if m == 0:
