@@ -7,8 +7,9 @@ counter (``llvm.readcyclecounter``, a few tens of cycles) and adds the differenc
 section's total; the whole time loop is counted too. The copy is compiled once and run on the
 workload below; each section's share is its count over the loop's. What no section covers (the
 Newmark update, the mesh stiffness and Woodbury pieces, the bookkeeping) is the remainder. The
-counters cost time themselves (their share of the loop is printed): the instrumented kernel is
-slower than the real one, and the shares are of the instrumented loop.
+counters cost time themselves: the plain kernel runs beside the instrumented one (one core
+each, so that a slow spell of the machine meets both) and both kernel times are printed; the
+shares are of the instrumented loop.
 
 The workload is the benchmark scenario's setting (rv81 with the rig's drive line, the solver
 channels and coordinates every sensor channel needs, a 20,480 Hz grid): 16 healthy units of the
@@ -220,8 +221,11 @@ def main(argv=None) -> int:
     ap.add_argument("--duration", type=float, default=0.5)
     ap.add_argument("--json")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
+    ap.add_argument("--cpu", type=int, default=-1, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
+        if args.cpu >= 0:
+            os.sched_setaffinity(0, {args.cpu})
         _worker(args.worker, args.repeat, args.duration)
         return 0
     source = (ROOT / KERNEL).read_text()
@@ -229,23 +233,33 @@ def main(argv=None) -> int:
     res = {"repeat": args.repeat, "duration_s": args.duration, "runs": 16, "modes": {}}
     with tempfile.TemporaryDirectory(prefix="rvfault-sections-") as tmp:
         tree = _copy(Path(tmp) / "tree", instrumented_source(source))
-        def run(path, mode):
-            proc = subprocess.run([sys.executable, __file__, "--worker", mode, "--repeat",
-                                   str(args.repeat), "--duration", str(args.duration)],
-                                  env={**os.environ, "PYTHONPATH": str(path)}, cwd=path,
-                                  capture_output=True, text=True)
+        cpus = sorted(os.sched_getaffinity(0))
+
+        def start(path, mode, cpu):
+            return subprocess.Popen([sys.executable, __file__, "--worker", mode, "--repeat",
+                                     str(args.repeat), "--duration", str(args.duration),
+                                     "--cpu", str(cpu)],
+                                    env={**os.environ, "PYTHONPATH": str(path)}, cwd=path,
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+        def done(proc):
+            out, err = proc.communicate()
             if proc.returncode != 0:
                 raise SystemExit(f"kernel_sections: a worker failed: "
-                                 f"{proc.stderr.strip().splitlines()[-1:]}")
-            return _counts(proc.stdout)
+                                 f"{err.strip().splitlines()[-1:]}")
+            return _counts(out)
 
         for mode in ("frictionless", "friction"):
-            batches = run(tree, mode)
-            plain = statistics.median(b["cpu"] for b in run(ROOT, mode))
+            # the instrumented and the plain kernel side by side, one core each (when there
+            # are two), so that a slow spell of the machine meets both
+            pi = start(tree, mode, cpus[0])
+            pp = start(ROOT, mode, cpus[-1])
+            batches, plain_b = done(pi), done(pp)
+            plain = statistics.median(b["cpu"] for b in plain_b)
             shares, cycles = {}, {}
             for i, (name, *_) in enumerate(SECTIONS):
                 vals = [b[i] / b[-1] for b in batches]
-                if statistics.median(vals) > 0.0:
+                if mode == "friction" or "friction only" not in name:
                     shares[name] = statistics.median(vals)
                     cycles[name] = statistics.median(b[i] / b["steps"] for b in batches)
             inst = statistics.median(b["cpu"] for b in batches)
