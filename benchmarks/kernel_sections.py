@@ -11,10 +11,12 @@ counters cost time themselves: the plain kernel runs beside the instrumented one
 each, so that a slow spell of the machine meets both) and both kernel times are printed; the
 shares are of the instrumented loop.
 
-The workload is the benchmark scenario's setting (rv81 with the rig's drive line, the solver
-channels and coordinates every sensor channel needs, a 20,480 Hz grid): 16 healthy units of the
-``calibrated`` tolerances at rated torque and 1,500 rpm, with the preset's friction (as the
-datasets) and without; each share is the median over ``--repeat`` batches.
+The workloads (:data:`MODES`) are the benchmark scenario's setting (rv81 with the rig's drive
+line, the solver channels and coordinates every sensor channel needs, a 20,480 Hz grid): 16
+healthy units of the ``calibrated`` tolerances at rated torque and 1,500 rpm, with the preset's
+friction (as the datasets) and without; and the batch ``rvfault bench`` times for
+``contact_run_s_per_s`` (paper reducer, force channels, frictionless). Each share is the median
+over ``--repeat`` batches.
 
     python benchmarks/kernel_sections.py [--repeat 3] [--duration 0.5] [--json F]
 
@@ -157,11 +159,30 @@ def _copy(dst: Path, source: str | None = None) -> Path:
     return dst
 
 
+#: The workloads, column by column: the benchmark scenario's setting without and with friction,
+#: and ``rvfault bench``'s ``contact_run_s_per_s`` batch.
+MODES = (("frictionless", "benchmark setting, frictionless"),
+         ("friction", "benchmark setting, with friction"),
+         ("bench", "rvfault bench (paper reducer)"))
+
+
 def _workload(mode: str, duration: float):
-    """The benchmark scenario's setting (rv81 with the rig's drive line, the solver channels and
-    coordinates every sensor channel needs, a 20,480 Hz grid) for 16 healthy units of the
-    ``calibrated`` tolerances at rated torque and 1,500 rpm."""
+    """``mode`` "frictionless" / "friction": the benchmark scenario's setting (rv81 with the
+    rig's drive line, the solver channels and coordinates every sensor channel needs, a 20,480 Hz
+    grid) for 16 healthy units of the ``calibrated`` tolerances at rated torque and 1,500 rpm;
+    "bench": the batch of ``rvfault bench``'s ``contact_run_s_per_s`` (16 paper-reducer units
+    with the typical 2 µm errors on the force channels, frictionless)."""
     import numpy as np
+
+    if mode == "bench":
+        from rvfault.dynamics.checks.timing import typical_unit
+        from rvfault.dynamics.contact.model import contact_system
+        from rvfault.dynamics.contact.solver import FORCE_CHANNELS
+
+        system = contact_system()
+        rng = np.random.default_rng(0)
+        return dict(system=system, errors=[typical_unit(system.geometry, rng) for _ in range(16)],
+                    duration=duration, channels=FORCE_CHANNELS)
 
     from rvfault.dynamics.contact.model import contact_system
     from rvfault.dynamics.defects.tolerances import draw_part_errors, get_tolerances
@@ -249,7 +270,7 @@ def main(argv=None) -> int:
                                  f"{err.strip().splitlines()[-1:]}")
             return _counts(out)
 
-        for mode in ("frictionless", "friction"):
+        for mode, _ in MODES:
             # the instrumented and the plain kernel side by side, one core each (when there
             # are two), so that a slow spell of the machine meets both
             pi = start(tree, mode, cpus[0])
@@ -259,7 +280,7 @@ def main(argv=None) -> int:
             shares, cycles = {}, {}
             for i, (name, *_) in enumerate(SECTIONS):
                 vals = [b[i] / b[-1] for b in batches]
-                if mode == "friction" or "friction only" not in name:
+                if mode == "friction" or "friction only" not in name:    # bench: none
                     shares[name] = statistics.median(vals)
                     cycles[name] = statistics.median(b[i] / b["steps"] for b in batches)
             inst = statistics.median(b["cpu"] for b in batches)
@@ -274,18 +295,18 @@ def main(argv=None) -> int:
     res["wall_s"] = time.perf_counter() - t0
     print("Share of the time loop (time-stamp counter cycles per run and step)")
     print()
-    print("| section | frictionless | with friction |")
-    print("|---|---:|---:|")
-    fl, fr = res["modes"]["frictionless"], res["modes"]["friction"]
+    print("| section | " + " | ".join(label for _, label in MODES) + " |")
+    print("|---|" + "---:|" * len(MODES))
+    ms = [res["modes"][mode] for mode, _ in MODES]
     for name, *_ in SECTIONS:
         cells = [f"{100 * m['shares'][name]:.1f} % ({m['cycles_per_run_step'][name]:.0f})"
-                 if name in m["shares"] else "–" for m in (fl, fr)]
-        print(f"| {name} | {cells[0]} | {cells[1]} |")
-    rest = [m["rest"] * m["loop_cycles_per_run_step"] for m in (fl, fr)]
-    print(f"| the rest (Newmark update, mesh stiffness, bookkeeping, the counters) | "
-          f"{100 * fl['rest']:.1f} % ({rest[0]:.0f}) | {100 * fr['rest']:.1f} % ({rest[1]:.0f}) |")
-    print(f"| the time loop | 100 % ({fl['loop_cycles_per_run_step']:.0f}) | "
-          f"100 % ({fr['loop_cycles_per_run_step']:.0f}) |")
+                 if name in m["shares"] else "–" for m in ms]
+        print(f"| {name} | " + " | ".join(cells) + " |")
+    print("| the rest (Newmark update, mesh stiffness, bookkeeping, the counters) | "
+          + " | ".join(f"{100 * m['rest']:.1f} % ({m['rest'] * m['loop_cycles_per_run_step']:.0f})"
+                       for m in ms) + " |")
+    print("| the time loop | "
+          + " | ".join(f"100 % ({m['loop_cycles_per_run_step']:.0f})" for m in ms) + " |")
     for mode, m in res["modes"].items():
         print(f"{mode}: kernel {m['kernel_cpu_s_plain']:.3f} s CPU for 16 x {args.duration:g} s "
               f"({m['run_s_per_cpu_s_plain']:.1f} run-s per CPU-s), instrumented "
