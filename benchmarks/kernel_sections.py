@@ -141,7 +141,8 @@ def instrumented_source(source: str, sections=SECTIONS) -> str:
     end = lines.index("    out.stats[0] = it_max")
     lines[end:end] = ["    _acc[-1] += _rdtsc() - _tloop",
                       "    for _s in range(_acc.shape[0]):",
-                      "        print('RVF_SECTION', _s if _s < _acc.shape[0] - 1 else -1, _acc[_s])"]
+                      "        print('RVF_SECTION', _s if _s < _acc.shape[0] - 1 else -1,",
+                      "              _acc[_s])"]
     lines[k:k] = [f"    _acc = np.zeros({len(sections) + 1}, dtype=np.int64)",
                   "    _tloop = _rdtsc()"]
     out = "\n".join(lines)
