@@ -152,14 +152,16 @@ def instrumented_source(source: str, sections=SECTIONS) -> str:
     return out
 
 
-def _copy(dst: Path, source: str | None = None) -> Path:
+def _copy(dst: Path, source: str) -> Path:
+    """The package copied to ``dst`` with ``source`` as its kernel."""
     shutil.copytree(ROOT / "rvfault", dst / "rvfault",
                     ignore=shutil.ignore_patterns("__pycache__"))
-    if source is not None:
-        (dst / KERNEL).write_text(source)
+    (dst / KERNEL).write_text(source)
     return dst
 
 
+#: Runs in each workload's batch.
+RUNS = 16
 #: The workloads, column by column: the benchmark scenario's setting without and with friction,
 #: and ``rvfault bench``'s ``contact_run_s_per_s`` batch.
 MODES = (("frictionless", "benchmark setting, frictionless"),
@@ -182,7 +184,7 @@ def _workload(mode: str, duration: float):
 
         system = contact_system()
         rng = np.random.default_rng(0)
-        return dict(system=system, errors=[typical_unit(system.geometry, rng) for _ in range(16)],
+        return dict(system=system, errors=[typical_unit(system.geometry, rng) for _ in range(RUNS)],
                     duration=duration, channels=FORCE_CHANNELS)
 
     from rvfault.dynamics.contact.model import contact_system
@@ -198,7 +200,7 @@ def _workload(mode: str, duration: float):
     system = contact_system(p.design, p.stage, line)
     tol = get_tolerances("calibrated")
     units = [draw_part_errors(np.random.default_rng(i), tol, p.design.geometry)
-             for i in range(16)]
+             for i in range(RUNS)]
     return dict(system=system, errors=units, input_torque=p.rated_input_torque,
                 input_speed=rpm_to_rad_s(1500.0), duration=duration, fs=20480.0,
                 channels=contact_groups(SENSOR_CHANNELS, line),
@@ -252,7 +254,7 @@ def main(argv=None) -> int:
         return 0
     source = (ROOT / KERNEL).read_text()
     t0 = time.perf_counter()
-    res = {"repeat": args.repeat, "duration_s": args.duration, "runs": 16, "modes": {}}
+    res = {"repeat": args.repeat, "duration_s": args.duration, "runs": RUNS, "modes": {}}
     with tempfile.TemporaryDirectory(prefix="rvfault-sections-") as tmp:
         tree = _copy(Path(tmp) / "tree", instrumented_source(source))
         cpus = sorted(os.sched_getaffinity(0))
@@ -281,7 +283,8 @@ def main(argv=None) -> int:
             shares, cycles = {}, {}
             for i, (name, *_) in enumerate(SECTIONS):
                 vals = [b[i] / b[-1] for b in batches]
-                if mode == "friction" or "friction only" not in name:    # bench: none
+                # the friction sections only where friction runs (not in "bench" either)
+                if mode == "friction" or "friction only" not in name:
                     shares[name] = statistics.median(vals)
                     cycles[name] = statistics.median(b[i] / b["steps"] for b in batches)
             inst = statistics.median(b["cpu"] for b in batches)
@@ -292,7 +295,7 @@ def main(argv=None) -> int:
                                   "loop_cycles": [b[-1] for b in batches],
                                   "kernel_cpu_s_instrumented": inst,
                                   "kernel_cpu_s_plain": plain,
-                                  "run_s_per_cpu_s_plain": 16 * args.duration / plain}
+                                  "run_s_per_cpu_s_plain": RUNS * args.duration / plain}
     res["wall_s"] = time.perf_counter() - t0
     print("Share of the time loop (time-stamp counter cycles per run and step)")
     print()
@@ -309,7 +312,7 @@ def main(argv=None) -> int:
     print("| the time loop | "
           + " | ".join(f"100 % ({m['loop_cycles_per_run_step']:.0f})" for m in ms) + " |")
     for mode, m in res["modes"].items():
-        print(f"{mode}: kernel {m['kernel_cpu_s_plain']:.3f} s CPU for 16 x {args.duration:g} s "
+        print(f"{mode}: kernel {m['kernel_cpu_s_plain']:.3f} s CPU for {RUNS} x {args.duration:g} s "
               f"({m['run_s_per_cpu_s_plain']:.1f} run-s per CPU-s), instrumented "
               f"{m['kernel_cpu_s_instrumented']:.3f} s (the counters' cost: "
               f"{100 * (m['kernel_cpu_s_instrumented'] / m['kernel_cpu_s_plain'] - 1):.0f} %)")
